@@ -1,0 +1,312 @@
+"""The interfaces that behaviours and the runner depend on.
+
+Every backend (the simulator, the ROS 2 robot, the scripted fakes in
+:mod:`cavs_tasks.testing`) implements these Protocols. Units are SI (REP-103):
+metres, radians, seconds, newtons. The paper's millimetres stay in ``model/``.
+
+Finger positions: each finger moves along the grip axis. Its *position* is the
+distance, in metres, from the gripper's centre plane to the finger's undeformed
+CAVS surface (the LC edge), opening positive, as in eq. (12). A closed
+parallel gripper on an 8 mm tube touches it at 0.004 m.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from enum import Enum, StrEnum
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+import numpy.typing as npt
+
+from cavs_tasks.errors import ConfigError
+from cavs_tasks.model.modes import FrictionMode
+
+__all__ = [
+    "FINGERS",
+    "Arm",
+    "Clock",
+    "Finger",
+    "FingerLimits",
+    "FingerState",
+    "FingertipCameras",
+    "Frame",
+    "FrictionLoop",
+    "Gripper",
+    "MotionState",
+    "MotionStatus",
+    "Pose",
+    "Robot",
+    "Workspace",
+]
+
+
+class Finger(StrEnum):
+    """One of the gripper's two fingers, i in {left, right} of eq. (12)."""
+
+    LEFT = "left"
+    RIGHT = "right"
+
+
+FINGERS: tuple[Finger, Finger] = (Finger.LEFT, Finger.RIGHT)
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A tool (TCP) pose in the robot base frame.
+
+    Args:
+        position: (x, y, z) in metres.
+        orientation: Unit quaternion (x, y, z, w), ROS order. Normalised on
+            construction; a zero or non-finite quaternion is refused.
+
+    Raises:
+        ConfigError: If a coordinate is not finite or the quaternion has no direction.
+    """
+
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+
+    def __post_init__(self) -> None:
+        if len(self.position) != 3 or not all(math.isfinite(v) for v in self.position):
+            raise ConfigError("pose.position", "three finite coordinates in m", self.position)
+        q = self.orientation
+        norm = math.sqrt(sum(v * v for v in q)) if len(q) == 4 else 0.0
+        if not (math.isfinite(norm) and norm > 1e-9):
+            raise ConfigError("pose.orientation", "a non-zero quaternion (x, y, z, w)", q)
+        object.__setattr__(self, "position", tuple(float(v) for v in self.position))
+        object.__setattr__(self, "orientation", tuple(float(v) / norm for v in q))
+
+    @property
+    def xyz(self) -> npt.NDArray[np.float64]:
+        """The position as a numpy array, m."""
+        return np.asarray(self.position, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """An axis-aligned box, in the base frame, that the TCP must stay inside. Metres.
+
+    Raises:
+        ConfigError: If a lower bound is not below its upper bound.
+    """
+
+    lower: tuple[float, float, float]
+    upper: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        for axis, lo, hi in zip("xyz", self.lower, self.upper, strict=True):
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ConfigError(f"workspace.{axis}", "finite lower < upper in m", (lo, hi))
+
+    def contains(self, position: Sequence[float]) -> bool:
+        """Whether a point (m) lies inside the box, bounds included."""
+        return all(
+            lo <= p <= hi for p, lo, hi in zip(position, self.lower, self.upper, strict=True)
+        )
+
+
+class MotionState(Enum):
+    """Where an arm motion is in its life."""
+
+    IDLE = "idle"
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+
+
+@dataclass(frozen=True)
+class MotionStatus:
+    """The status of the current (or last) arm motion, with a reason on failure."""
+
+    state: MotionState
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class FingerLimits:
+    """Travel of one finger along the grip axis, metres (opening positive).
+
+    Raises:
+        ConfigError: If the range is empty or not finite.
+    """
+
+    min_m: float
+    max_m: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.min_m) and math.isfinite(self.max_m)):
+            raise ConfigError("finger_limits", "finite bounds in m", (self.min_m, self.max_m))
+        if not self.min_m < self.max_m:
+            raise ConfigError("finger_limits", "min_m < max_m", (self.min_m, self.max_m))
+
+    def contains(self, position_m: float) -> bool:
+        """Whether a finger position (m) is within travel, bounds included."""
+        return self.min_m <= position_m <= self.max_m
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One fingertip camera frame.
+
+    Args:
+        image: H x W x 3 uint8 BGR image.
+        stamp: Capture time on the robot's clock, s.
+        seq: Frame counter, increasing by one per captured frame on each camera.
+    """
+
+    image: npt.NDArray[np.uint8] = field(repr=False)
+    stamp: float
+    seq: int
+
+
+@runtime_checkable
+class Clock(Protocol):
+    """The one time source of a run (sim time or ROS time). Seconds."""
+
+    def now(self) -> float:
+        """Current time, s."""
+        ...
+
+
+@runtime_checkable
+class Arm(Protocol):
+    """A Cartesian arm. Motions are non-blocking: start one, then poll :meth:`status`."""
+
+    @property
+    def workspace(self) -> Workspace:
+        """The box the TCP is allowed in."""
+        ...
+
+    def pose(self) -> Pose:
+        """The current TCP pose."""
+        ...
+
+    def move_to(self, target: Pose, speed: float) -> None:
+        """Start a straight-line motion to ``target`` at ``speed`` m/s.
+
+        Raises:
+            SafetyLimitError: If the target is outside the workspace or the
+                speed is outside (0, max]. Nothing moves.
+        """
+        ...
+
+    def move_along(self, waypoints: Sequence[Pose], speed: float) -> None:
+        """Start a motion through ``waypoints`` in order, at ``speed`` m/s.
+
+        Raises:
+            SafetyLimitError: If any waypoint is outside the workspace. Nothing moves.
+        """
+        ...
+
+    def status(self) -> MotionStatus:
+        """The state of the current or last motion."""
+        ...
+
+    def cancel(self) -> None:
+        """Stop the current motion (decelerating); its status becomes CANCELLED."""
+        ...
+
+    def stop(self) -> None:
+        """Protective stop: halt at once and refuse nothing later. Safe to call twice."""
+        ...
+
+
+@runtime_checkable
+class Gripper(Protocol):
+    """Two independently positioned fingers, each with a sensible CAVS."""
+
+    @property
+    def limits(self) -> Mapping[Finger, FingerLimits]:
+        """Travel of each finger, m."""
+        ...
+
+    def positions(self) -> Mapping[Finger, float]:
+        """The measured position of each finger, m (opening positive)."""
+        ...
+
+    def command_positions(self, targets: Mapping[Finger, float]) -> None:
+        """Command absolute finger positions, m.
+
+        Raises:
+            SafetyLimitError: If a target is outside its finger's limits. No
+                finger moves.
+        """
+        ...
+
+    def hold(self) -> None:
+        """Hold every finger where it is now. Never opens."""
+        ...
+
+
+@runtime_checkable
+class FingertipCameras(Protocol):
+    """The camera inside each fingertip."""
+
+    @property
+    def rate_hz(self) -> float:
+        """Nominal frame rate, Hz."""
+        ...
+
+    def latest(self, finger: Finger) -> Frame | None:
+        """The newest frame of ``finger``'s camera, or None if none has arrived."""
+        ...
+
+
+@dataclass(frozen=True)
+class FingerState:
+    """What the friction-mode loop knows about one finger after its last frame.
+
+    Args:
+        r_img: Normalised red area, fraction (eq. 11); NaN before the first frame.
+        mode: Friction mode classified from r_img.
+        target: Target friction mode the loop is driving this finger to.
+        converged: r_img has been in the target band for the required frames.
+        contact: The CAVS touches the object (red area above the contact threshold).
+        stamp: Stamp of the frame behind this state, s.
+        frame_age: Age of that frame on the run's clock at the last loop step, s.
+        saturated: The last command hit a finger limit.
+    """
+
+    r_img: float
+    mode: FrictionMode
+    target: FrictionMode | None
+    converged: bool
+    contact: bool
+    stamp: float
+    frame_age: float
+    saturated: bool = False
+
+
+@runtime_checkable
+class FrictionLoop(Protocol):
+    """The per-finger friction-mode control loop the tree talks to (Sec. V-C).
+
+    It runs at the camera rate, outside the tree. The tree only sets targets
+    and reads states.
+    """
+
+    def set_target(self, mode: FrictionMode, fingers: Sequence[Finger] = FINGERS) -> None:
+        """Drive ``fingers`` to ``mode`` (LC: r_img 0.40, SC: 1.00). Resets convergence."""
+        ...
+
+    def state(self, finger: Finger) -> FingerState:
+        """The latest state of ``finger``."""
+        ...
+
+    def hold(self) -> None:
+        """Stop stepping the fingers and hold them where they are (safe stop)."""
+        ...
+
+
+@dataclass
+class Robot:
+    """A whole robot as the tree and runner see it."""
+
+    arm: Arm
+    gripper: Gripper
+    cameras: FingertipCameras
+    clock: Clock
