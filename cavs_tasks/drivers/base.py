@@ -37,6 +37,7 @@ __all__ = [
     "Gripper",
     "MotionState",
     "MotionStatus",
+    "Operator",
     "Pose",
     "Robot",
     "Workspace",
@@ -299,6 +300,34 @@ class FrictionLoop(Protocol):
 
     def hold(self) -> None:
         """Stop stepping the fingers and hold them where they are (safe stop)."""
+        ...
+
+    def red_area(self, finger: Finger) -> tuple[float, float]:
+        """The latest raw red area of ``finger``'s camera and its frame stamp: (px, s).
+
+        Used by calibration, before an SC reference exists. (nan, nan) before any frame.
+        """
+        ...
+
+    def set_reference(self, finger: Finger, sc_area_px: float) -> None:
+        """Record ``finger``'s SC reference red area, the 100 % of eq. (11), px.
+
+        Raises:
+            CalibrationError: If the area is not a positive finite number.
+        """
+        ...
+
+
+@runtime_checkable
+class Operator(Protocol):
+    """A human who confirms steps: a key press in the CLI or a ROS 2 Trigger."""
+
+    def request(self, prompt: str) -> None:
+        """Ask for confirmation of ``prompt``; clears any earlier confirmation."""
+        ...
+
+    def confirmed(self) -> bool:
+        """Whether the operator has confirmed the last request."""
         ...
 
 
