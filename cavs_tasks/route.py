@@ -1,0 +1,140 @@
+"""Taut-string routes of the tube in the plate's plane, around the cylinder (Sec. V-B, Fig. 10).
+
+The tube is modelled as a string from hook A (on pin A) to the fingers. In the
+plate's plane a taut string is either straight or wraps the cylinder: it leaves
+the anchor on a tangent, follows the circle of radius ``R`` (cylinder radius
+plus tube radius: the tube's centre line) over an arc ``theta``, and leaves on
+a tangent to the end point. This module holds that geometry, pure and in
+metres. Winding ``sigma`` is +1 for counter-clockwise (seen from above), -1
+for clockwise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = ["Circle", "Route", "tangent_angle", "taut_route", "wrap_onset"]
+
+Vec = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Circle:
+    """The cylinder as the tube's centre line sees it: centre (m) and radius R (m)."""
+
+    center: tuple[float, float]
+    radius: float
+
+    @property
+    def c(self) -> Vec:
+        """The centre as an array, m."""
+        return np.asarray(self.center, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class Route:
+    """A taut-string route from an anchor to an end point.
+
+    Args:
+        length: Geometric length, m.
+        theta: Contact arc on the cylinder, rad (0 when straight).
+        sigma: Winding, +1 ccw, -1 cw, 0 when straight.
+        anchor_side: Length from the anchor to the middle of the contact arc, m
+            (the whole length when straight).
+        end_direction: Unit vector of the last straight piece, pointing to the end.
+    """
+
+    length: float
+    theta: float
+    sigma: int
+    anchor_side: float
+    end_direction: tuple[float, float]
+
+
+def tangent_angle(point: Vec, circle: Circle, sigma: int, leaving: bool) -> float:
+    """Polar angle (rad) of the tangent point from ``point`` to the circle.
+
+    Args:
+        point: A point outside the circle, m.
+        circle: The circle.
+        sigma: Winding of the string around the circle (+1 ccw, -1 cw).
+        leaving: False for the tangent the string arrives on from ``point``
+            (the anchor side), True for the one it leaves on toward ``point``.
+    """
+    rel = point - circle.c
+    rho = float(np.hypot(rel[0], rel[1]))
+    alpha = math.atan2(float(rel[1]), float(rel[0]))
+    offset = math.acos(min(1.0, circle.radius / rho))
+    sign = -1.0 if leaving else 1.0
+    return alpha + sign * sigma * offset
+
+
+def wrap_onset(anchor: Vec, end: Vec, circle: Circle) -> int:
+    """Winding the straight string anchor-end would take if it crossed the circle.
+
+    Returns:
+        +1 or -1 if the segment passes inside the circle (it catches), else 0.
+    """
+    seg = end - anchor
+    seg_len2 = float(seg @ seg)
+    if seg_len2 == 0.0:
+        return 0
+    t = float(np.clip((circle.c - anchor) @ seg / seg_len2, 0.0, 1.0))
+    closest = anchor + t * seg
+    if float(np.hypot(*(closest - circle.c))) >= circle.radius or t in (0.0, 1.0):
+        return 0
+    cross = seg[0] * (circle.c - anchor)[1] - seg[1] * (circle.c - anchor)[0]
+    return 1 if cross > 0 else -1
+
+
+def _arc(anchor: Vec, end: Vec, circle: Circle, sigma: int, theta_prev: float) -> float:
+    """Contact arc for winding sigma, unwrapped to be nearest ``theta_prev``, rad."""
+    phi_a = tangent_angle(anchor, circle, sigma, leaving=False)
+    phi_e = tangent_angle(end, circle, sigma, leaving=True)
+    raw = sigma * (phi_e - phi_a)
+    return raw + 2 * math.pi * round((theta_prev - raw) / (2 * math.pi))
+
+
+def taut_route(
+    anchor: Vec, end: Vec, circle: Circle, sigma: int = 0, theta_prev: float = 0.0
+) -> Route:
+    """The taut route from ``anchor`` to ``end``, given the winding history.
+
+    A straight string (``sigma == 0``) catches on the circle when the segment
+    crosses it. A wrapped one unwraps when its arc shrinks to zero. The arc is
+    followed continuously from ``theta_prev``, so it may exceed 2 pi.
+
+    Args:
+        anchor: Anchor point, m.
+        end: End point, m (outside the circle).
+        circle: The cylinder's centre-line circle.
+        sigma: Current winding (0 straight, +1 ccw, -1 cw).
+        theta_prev: The previous contact arc, rad.
+    """
+    if sigma == 0:
+        sigma = wrap_onset(anchor, end, circle)
+        theta_prev = 0.0
+    if sigma != 0:
+        theta = _arc(anchor, end, circle, sigma, theta_prev)
+        if theta > 0.0:
+            r = circle.radius
+            t_a = math.sqrt(max(0.0, float((anchor - circle.c) @ (anchor - circle.c)) - r * r))
+            t_e = math.sqrt(max(0.0, float((end - circle.c) @ (end - circle.c)) - r * r))
+            phi_e = tangent_angle(end, circle, sigma, leaving=True)
+            leave = circle.c + r * np.array([math.cos(phi_e), math.sin(phi_e)])
+            direction = _unit(end - leave)
+            return Route(t_a + r * theta + t_e, theta, sigma, t_a + r * theta / 2, direction)
+    seg = end - anchor
+    length = float(np.hypot(seg[0], seg[1]))
+    return Route(length, 0.0, 0, length, _unit(seg))
+
+
+def _unit(v: Vec) -> tuple[float, float]:
+    n = float(np.hypot(v[0], v[1]))
+    if n == 0.0:
+        return (1.0, 0.0)
+    return (float(v[0] / n), float(v[1] / n))
