@@ -92,8 +92,8 @@ class Linkage:
 
     def r_img(self, ds: np.ndarray, printed: bool = False) -> np.ndarray:
         """Eq. (11) at each deformation of ``ds`` (any order)."""
-        sc = self.solve(np.linspace(0.0, self.d_sc, 36))[-1]
-        ref = self.w_x_over_l_r(*sc) / self.p_dy(*sc, printed)
+        t1_sc, t2_sc = (float(v) for v in self.solve(np.linspace(0.0, self.d_sc, 36))[-1])
+        ref = self.w_x_over_l_r(t1_sc, t2_sc) / self.p_dy(t1_sc, t2_sc, printed)
         order = np.argsort(ds)
         r = np.empty(len(ds))
         for k, (t1, t2) in zip(order, self.solve(ds[order]), strict=True):
