@@ -1,0 +1,78 @@
+"""py_trees leaves of slide-and-hold tasks, with typed ports so BT XML can use them.
+
+Friction mode (Sec. V-C): :class:`SetFrictionMode`, :class:`WaitForFrictionMode`,
+:class:`FrictionModeGuard` (with :class:`Guarded` / :func:`guarded`), and
+:class:`Calibrate`. Arm motions on the scene: :class:`MoveTo`,
+:class:`SlideAlongTube`, :class:`WrapAroundCylinder`, :class:`HookOnPin`,
+:class:`Release`, :class:`Retreat`. A person's step: :class:`OperatorStep`.
+
+Drivers arrive through ``setup(**kwargs)``: ``robot``, ``friction``,
+``planner``, ``operator`` (and optionally ``thresholds``). Blackboard keys are
+listed in :mod:`cavs_tasks.behaviours.keys`. Importing this package registers
+every leaf's XML tag with py_trees' ports registry.
+"""
+
+from cavs_tasks.behaviours import keys
+from cavs_tasks.behaviours.base import CavsBehaviour, PortCheck
+from cavs_tasks.behaviours.calibrate import Calibrate
+from cavs_tasks.behaviours.friction import SetFrictionMode, WaitForFrictionMode
+from cavs_tasks.behaviours.guard import FrictionModeGuard, Guarded, guarded
+from cavs_tasks.behaviours.motions import (
+    HookOnPin,
+    Motion,
+    MotionPlanner,
+    MoveTo,
+    Release,
+    Retreat,
+    SlideAlongTube,
+    WrapAroundCylinder,
+)
+from cavs_tasks.behaviours.operator import OperatorStep
+
+LEAVES: tuple[type[CavsBehaviour], ...] = (
+    SetFrictionMode,
+    WaitForFrictionMode,
+    FrictionModeGuard,
+    Calibrate,
+    MoveTo,
+    SlideAlongTube,
+    WrapAroundCylinder,
+    HookOnPin,
+    Release,
+    Retreat,
+    OperatorStep,
+)
+"""Every leaf of the library, by XML tag (the class name)."""
+
+MOTIONS: tuple[type[Motion], ...] = (
+    MoveTo,
+    SlideAlongTube,
+    WrapAroundCylinder,
+    HookOnPin,
+    Release,
+    Retreat,
+)
+"""The arm motions (replaced by OperatorStep in a manual run)."""
+
+__all__ = [
+    "LEAVES",
+    "MOTIONS",
+    "Calibrate",
+    "CavsBehaviour",
+    "FrictionModeGuard",
+    "Guarded",
+    "HookOnPin",
+    "Motion",
+    "MotionPlanner",
+    "MoveTo",
+    "OperatorStep",
+    "PortCheck",
+    "Release",
+    "Retreat",
+    "SetFrictionMode",
+    "SlideAlongTube",
+    "WaitForFrictionMode",
+    "WrapAroundCylinder",
+    "guarded",
+    "keys",
+]

@@ -1,0 +1,339 @@
+"""The common base of cavs_tasks behaviours: typed ports, driver injection, no escaping faults.
+
+Every leaf of the library is a :class:`CavsBehaviour`, a py_trees
+:class:`~py_trees.ports.BehaviourWithPorts`:
+
+- Its ports are declared in ``INPUT_PORTS`` (py_trees
+  :class:`~py_trees.ports.PortInformation`) and each has a :class:`PortCheck`
+  in ``CHECKS`` that parses and validates a value, whether it comes from XML
+  text, from Python or, through a ``{key}`` reference, from the blackboard.
+- A value given to the constructor in Python wins; otherwise the port is read
+  (once, in ``initialise``) through py_trees' ports, which the BT XML parser
+  wires with ``setup_ports``; otherwise the port's default applies.
+- ``__init__`` does no I/O. Drivers arrive through ``setup(**kwargs)``, the
+  py_trees convention: ``robot`` (:class:`~cavs_tasks.drivers.base.Robot`),
+  ``friction`` (:class:`~cavs_tasks.drivers.base.FrictionLoop`), ``planner``
+  (:class:`~cavs_tasks.behaviours.motions.MotionPlanner`), ``operator``
+  (:class:`~cavs_tasks.drivers.base.Operator`) and, optionally,
+  ``thresholds`` (:class:`~cavs_tasks.model.modes.ModeThresholds`). Each
+  behaviour takes the ones it needs and ignores the rest.
+- Subclasses implement :meth:`begin` (the start of an activation),
+  :meth:`poll` (one non-blocking tick) and :meth:`end` (termination). The
+  base wraps them so that no exception escapes a tick: a fault becomes
+  FAILURE with the reason in ``feedback_message``.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+from py_trees.common import Status
+from py_trees.ports import BehaviourWithPorts, NoDataAvailable, PortInformation
+
+from cavs_tasks.drivers.base import FINGERS, Finger
+from cavs_tasks.errors import CavsError, ConfigError
+from cavs_tasks.model.modes import DEFAULT_THRESHOLDS, FrictionMode, ModeThresholds
+
+__all__ = [
+    "CavsBehaviour",
+    "PortCheck",
+    "count_check",
+    "finger_set_check",
+    "friction_mode_check",
+    "number_check",
+    "ports",
+    "pose_target_check",
+    "text_check",
+]
+
+
+def ports(**declarations: PortInformation) -> dict[str, PortInformation]:
+    """A class's port table (``INPUT_PORTS`` / ``OUTPUT_PORTS``), by port name.
+
+    Shared class-level state, read by py_trees: never mutate it.
+    """
+    return dict(declarations)
+
+
+@dataclass(frozen=True)
+class PortCheck:
+    """How one port's value is parsed and validated.
+
+    Args:
+        expected: What a valid value is, in words (used in error messages).
+        parse: Turns XML text or a Python value into the value the behaviour
+            uses. Raises ValueError, TypeError or a CavsError when invalid.
+    """
+
+    expected: str
+    parse: Callable[[Any], Any]
+
+    def __call__(self, field: str, value: object) -> Any:
+        """Parse ``value``; raise :class:`ConfigError` naming ``field`` if it is invalid."""
+        try:
+            return self.parse(value)
+        except (ValueError, TypeError, CavsError):
+            raise ConfigError(field, self.expected, value) from None
+
+
+def _mode(value: object) -> FrictionMode:
+    if isinstance(value, str) and value.strip().upper() in ("LC", "SC"):
+        return FrictionMode(value.strip().upper())
+    raise ValueError(value)
+
+
+def friction_mode_check() -> PortCheck:
+    """A control target: LC (slide) or SC (hold); text is case-insensitive."""
+    return PortCheck('"LC" or "SC"', _mode)
+
+
+_FINGER_SETS: dict[str, tuple[Finger, ...]] = {
+    "both": FINGERS,
+    "left": (Finger.LEFT,),
+    "right": (Finger.RIGHT,),
+}
+
+
+def _fingers(value: object) -> tuple[Finger, ...]:
+    if isinstance(value, str) and value.strip().lower() in _FINGER_SETS:
+        return _FINGER_SETS[value.strip().lower()]
+    raise ValueError(value)
+
+
+def finger_set_check() -> PortCheck:
+    """Which fingers: "both", "left" or "right"."""
+    return PortCheck('"both", "left" or "right"', _fingers)
+
+
+def number_check(lo: float, hi: float, *, lo_open: bool = False, unit: str = "") -> PortCheck:
+    """A finite number in [lo, hi] (or (lo, hi] with ``lo_open``), from text or a number."""
+    bracket = "(" if lo_open else "["
+    expected = f"a number in {bracket}{lo:g}, {hi:g}]" + (f" {unit}" if unit else "")
+
+    def parse(value: object) -> float:
+        if isinstance(value, bool):
+            raise TypeError(value)
+        if isinstance(value, str):
+            number = float(value.strip())
+        elif isinstance(value, int | float):
+            number = float(value)
+        else:
+            raise TypeError(value)
+        above = number > lo if lo_open else number >= lo
+        if not (math.isfinite(number) and above and number <= hi):
+            raise ValueError(value)
+        return number
+
+    return PortCheck(expected, parse)
+
+
+def count_check(lo: int, hi: int) -> PortCheck:
+    """A whole number in [lo, hi], from text or an int."""
+
+    def parse(value: object) -> int:
+        if isinstance(value, bool):
+            raise TypeError(value)
+        if isinstance(value, str):
+            number = int(value.strip())
+        elif isinstance(value, int):
+            number = value
+        else:
+            raise TypeError(value)
+        if not lo <= number <= hi:
+            raise ValueError(value)
+        return number
+
+    return PortCheck(f"a whole number in [{lo}, {hi}]", parse)
+
+
+def _text(value: object) -> str:
+    if isinstance(value, str) and value.strip():
+        return value.strip()
+    raise ValueError(value)
+
+
+def text_check(expected: str = "a non-empty string") -> PortCheck:
+    """A non-empty string (surrounding blanks removed)."""
+    return PortCheck(expected, _text)
+
+
+def _pose_target(value: object) -> str:
+    text = _text(value)
+    if "," in text:
+        numbers = [float(part) for part in text.split(",")]
+        if len(numbers) not in (3, 7) or not all(math.isfinite(v) for v in numbers):
+            raise ValueError(value)
+    return text
+
+
+def pose_target_check() -> PortCheck:
+    """A pose name of the scene, or an explicit "x,y,z[,qx,qy,qz,qw]" in m."""
+    return PortCheck('a pose name or "x,y,z[,qx,qy,qz,qw]" in m', _pose_target)
+
+
+def require(owner: str, kwargs: Mapping[str, Any], key: str, kind: type[Any]) -> Any:
+    """The driver ``kwargs[key]``, checked against its interface.
+
+    Raises:
+        ConfigError: If it is missing or does not implement ``kind``.
+    """
+    value = kwargs.get(key)
+    if value is None or not isinstance(value, kind):
+        raise ConfigError(f"{owner}.setup({key}=...)", f"a {kind.__name__}", value)
+    return value
+
+
+def thresholds_from(owner: str, kwargs: Mapping[str, Any]) -> ModeThresholds:
+    """The optional ``thresholds`` setup argument, DEFAULT_THRESHOLDS when absent."""
+    value = kwargs.get("thresholds")
+    if value is None:
+        return DEFAULT_THRESHOLDS
+    if not isinstance(value, ModeThresholds):
+        raise ConfigError(f"{owner}.setup(thresholds=...)", "a ModeThresholds", value)
+    return value
+
+
+def describe(exc: BaseException) -> str:
+    """A one-line reason for a fault: the typed message, or the exception's type and text."""
+    if isinstance(exc, CavsError):
+        return str(exc)
+    return f"{type(exc).__name__}: {exc}"
+
+
+class CavsBehaviour(BehaviourWithPorts):
+    """Base of every cavs_tasks leaf (abstract: declares no ports, so it is not registered).
+
+    Args:
+        name: The node's name; the class name when empty.
+        behaviour_class_name: The XML tag (set by the py_trees XML parser).
+        **values: Port values given in Python; None means "not given here".
+
+    Raises:
+        ConfigError: For an unknown port or an invalid value.
+    """
+
+    CHECKS: ClassVar[Mapping[str, PortCheck]] = {}
+
+    def __init__(
+        self, name: str = "", behaviour_class_name: str | None = None, **values: object
+    ) -> None:
+        super().__init__(
+            name=name or type(self).__name__, behaviour_class_name=behaviour_class_name
+        )
+        self._given: dict[str, Any] = {}
+        for port, value in values.items():
+            if value is not None:
+                self._given[port] = self.check(port, value)
+        self._ports_ready = False
+        self._ready = False
+        self._fault = ""
+
+    @classmethod
+    def check(cls, port: str, value: object) -> Any:
+        """Parse and validate ``value`` for ``port``.
+
+        Raises:
+            ConfigError: For an unknown port or an invalid value, naming ``Class.port``.
+        """
+        if port not in cls.INPUT_PORTS:
+            raise ConfigError(cls.__name__, f"one of its ports {sorted(cls.INPUT_PORTS)}", port)
+        return cls.CHECKS[port](f"{cls.__name__}.{port}", value)
+
+    def setup_ports(self, *args: Any, **kwargs: Any) -> None:
+        """Wire the ports to blackboard keys (called by the py_trees XML parser)."""
+        super().setup_ports(*args, **kwargs)
+        self._ports_ready = True
+
+    def setup(self, **kwargs: Any) -> None:
+        """Take the drivers this behaviour needs from ``kwargs`` and check its ports.
+
+        Raises:
+            ConfigError: If a required port has no value, or a driver is missing
+                or does not implement its interface.
+        """
+        for port, info in self.INPUT_PORTS.items():
+            if info.required and not info.has_default and not self._has_source(port):
+                raise ConfigError(
+                    f"{self.name}.{port}", "a value (the port is required)", None, show_got=False
+                )
+        self.bind(kwargs)
+        self._ready = True
+
+    def _has_source(self, port: str) -> bool:
+        return port in self._given or self._ports_ready
+
+    def bind(self, kwargs: Mapping[str, Any]) -> None:
+        """Take the drivers from the ``setup`` kwargs (see :func:`require`). Override."""
+
+    def read_inputs(self) -> dict[str, Any]:
+        """Every input port's validated value (None for an optional port with no value).
+
+        Raises:
+            ConfigError: If a value read from the blackboard is invalid.
+        """
+        values: dict[str, Any] = {}
+        for port, info in self.INPUT_PORTS.items():
+            if port in self._given:
+                values[port] = self._given[port]
+                continue
+            raw: object = None
+            if self._ports_ready:
+                try:
+                    raw = self.get_input(port)
+                except NoDataAvailable:
+                    raw = None
+            elif info.has_default:
+                raw = info.default_value
+            values[port] = None if raw is None else self.check(port, raw)
+        return values
+
+    # -- lifecycle: the py_trees callbacks, wrapped ------------------------------
+
+    def initialise(self) -> None:
+        """Start an activation: :meth:`begin`, with any fault kept for :meth:`update`."""
+        self._fault = ""
+        if not self._ready:
+            self._fault = f"{self.name}: setup() has not been called with the drivers"
+            return
+        try:
+            self.begin()
+        except Exception as exc:
+            self._fault = describe(exc)
+
+    def update(self) -> Status:
+        """One tick: :meth:`poll`; a fault, now or from :meth:`begin`, is FAILURE."""
+        if self._fault:
+            self.feedback_message = self._fault
+            return Status.FAILURE
+        try:
+            return self.poll()
+        except Exception as exc:
+            self._fault = describe(exc)
+            self.feedback_message = self._fault
+            return Status.FAILURE
+
+    def terminate(self, new_status: Status) -> None:
+        """End an activation: :meth:`end`; a fault there is reported, never raised."""
+        try:
+            self.end(new_status)
+        except Exception as exc:
+            self.feedback_message = f"while stopping: {describe(exc)}"
+
+    def begin(self) -> None:
+        """Start an activation (read ports, send goals). Override."""
+
+    @abc.abstractmethod
+    def poll(self) -> Status:
+        """One non-blocking tick."""
+
+    def end(self, new_status: Status) -> None:
+        """Clean up; ``new_status`` is INVALID when pre-empted. Override."""
+
+    def fail(self, reason: str) -> Status:
+        """Return FAILURE with ``reason`` as the feedback message."""
+        self.feedback_message = reason
+        return Status.FAILURE

@@ -1,0 +1,293 @@
+"""Setting the friction mode and waiting for the loop to bring r_img there (Sec. V-C).
+
+The friction loop (eq. 12) runs outside the tree at the camera rate. The tree
+only sets its target (:class:`SetFrictionMode`) and waits for r_img to settle
+at it (:class:`WaitForFrictionMode`) before the arm moves.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+from py_trees.blackboard import Client
+from py_trees.common import Access, Status
+from py_trees.ports import PortInformation
+
+from cavs_tasks.behaviours import keys
+from cavs_tasks.behaviours.base import (
+    CavsBehaviour,
+    PortCheck,
+    count_check,
+    finger_set_check,
+    friction_mode_check,
+    number_check,
+    ports,
+    require,
+    thresholds_from,
+)
+from cavs_tasks.drivers.base import Finger, FrictionLoop, Robot
+from cavs_tasks.errors import ConfigError
+from cavs_tasks.model.modes import DEFAULT_THRESHOLDS, FrictionMode
+
+__all__ = [
+    "DEFAULT_HOLD_FRAMES",
+    "DEFAULT_TOLERANCE",
+    "DEFAULT_WAIT_TIMEOUT_S",
+    "SetFrictionMode",
+    "WaitForFrictionMode",
+]
+
+DEFAULT_TOLERANCE = round(DEFAULT_THRESHOLDS.lc_max - DEFAULT_THRESHOLDS.lc_target, 6)
+"""How close r_img must come to the mode's target, fraction: 0.04, the margin
+between the LC target (0.40) and the LC boundary (0.44) of Sec. IV-B/V-C. Within
+it, r_img is LC for LC and SC for SC (1.00 - 0.04 > 0.926). Eq. (12) holds r_img
+to +-0.005 but limit-cycles with steps of several percent, hence the margin."""
+
+DEFAULT_HOLD_FRAMES = 3
+"""Consecutive new frames r_img must stay within tolerance. Not in the paper:
+an assumption, long enough to ride out a single noisy frame."""
+
+DEFAULT_WAIT_TIMEOUT_S = 10.0
+"""Time allowed to converge, s. Not in the paper: an assumption, ample for
+eq. (12)'s 0.5 mm closing steps at a camera rate of tens of Hz to cover the
+few millimetres between an open grasp and SC (d_SC = 3.5 mm, Table I)."""
+
+
+def target_modes(
+    owner: CavsBehaviour,
+    board: Client,
+    mode: FrictionMode | None,
+    fingers: Sequence[Finger],
+) -> tuple[FrictionMode, ...]:
+    """The mode each finger is to be in: ``mode`` if given, else the tree's last target.
+
+    Raises:
+        ConfigError: If no mode was given and no SetFrictionMode has set one.
+    """
+    if mode is not None:
+        return tuple(mode for _ in fingers)
+    modes = []
+    for finger in fingers:
+        key = keys.TARGET_MODE[finger]
+        if not board.exists(key):
+            raise ConfigError(
+                f"{owner.name}.mode",
+                f"a mode, or a SetFrictionMode before this node to set {key}",
+                None,
+                show_got=False,
+            )
+        modes.append(FrictionMode(board.get(key)))
+    return tuple(modes)
+
+
+def attach_mode_reader(owner: CavsBehaviour) -> Client:
+    """A blackboard client of ``owner`` that reads the target-mode keys."""
+    board = owner.attach_blackboard_client(name=f"{owner.name} (target mode)")
+    for key in keys.TARGET_MODE.values():
+        board.register_key(key=key, access=Access.READ)
+    return board
+
+
+class SetFrictionMode(CavsBehaviour):
+    """Set the friction loop's target mode for both fingers or one (Sec. V-C).
+
+    SUCCESS once the target is set; the loop then drives r_img to 0.40 (LC)
+    or 1.00 (SC). It also records the mode on the blackboard
+    (:data:`~cavs_tasks.behaviours.keys.TARGET_MODE`) for the Wait and Guard
+    of the same step.
+
+    Args:
+        mode: "LC" (slide) or "SC" (hold).
+        fingers: "both" (default), "left" or "right".
+        name: Node name.
+        behaviour_class_name: XML tag (set by the parser).
+
+    Setup kwargs: ``friction``.
+    """
+
+    INPUT_PORTS = ports(
+        mode=PortInformation(FrictionMode, description="LC (slide) or SC (hold)"),
+        fingers=PortInformation(str, required=False, default_value="both"),
+    )
+    OUTPUT_PORTS = ports()
+    CHECKS: ClassVar[Mapping[str, PortCheck]] = {
+        "mode": friction_mode_check(),
+        "fingers": finger_set_check(),
+    }
+
+    def __init__(
+        self,
+        mode: FrictionMode | str | None = None,
+        fingers: str | None = None,
+        name: str = "",
+        behaviour_class_name: str | None = None,
+    ) -> None:
+        super().__init__(name, behaviour_class_name, mode=mode, fingers=fingers)
+        self._board = self.attach_blackboard_client(name=f"{self.name} (target mode)")
+        for key in keys.TARGET_MODE.values():
+            self._board.register_key(key=key, access=Access.WRITE)
+        self._friction: FrictionLoop | None = None
+
+    def bind(self, kwargs: Mapping[str, Any]) -> None:
+        """Take ``friction``."""
+        self._friction = require(self.name, kwargs, "friction", FrictionLoop)
+
+    def poll(self) -> Status:
+        """Set the target; SUCCESS."""
+        assert self._friction is not None
+        values = self.read_inputs()
+        mode: FrictionMode = values["mode"]
+        fingers: tuple[Finger, ...] = values["fingers"]
+        self._friction.set_target(mode, fingers)
+        for finger in fingers:
+            self._board.set(keys.TARGET_MODE[finger], mode)
+        self.feedback_message = f"{mode} on {', '.join(fingers)}"
+        return Status.SUCCESS
+
+
+class WaitForFrictionMode(CavsBehaviour):
+    """RUNNING until r_img has settled at the mode's target on the selected fingers.
+
+    SUCCESS when, on each finger, r_img has been within ``tolerance`` of the
+    target (0.40 LC, 1.00 SC; Sec. V-C) for ``hold_frames`` consecutive *new*
+    frames (a frame is new when its stamp changes). FAILURE on a timeout
+    (measured on the injected clock) or when a finger that was in contact
+    loses it. A finger not yet in contact (closing onto the tube) is not a
+    failure until the timeout.
+
+    Args:
+        mode: "LC" or "SC"; omitted, each finger's target set by the last
+            SetFrictionMode (blackboard :data:`~cavs_tasks.behaviours.keys.TARGET_MODE`).
+        fingers: "both" (default), "left" or "right".
+        tolerance: Band half-width about the target, fraction (default
+            :data:`DEFAULT_TOLERANCE`).
+        hold_frames: Consecutive new frames within the band (default
+            :data:`DEFAULT_HOLD_FRAMES`).
+        timeout: Seconds on the run's clock (default :data:`DEFAULT_WAIT_TIMEOUT_S`).
+        name: Node name.
+        behaviour_class_name: XML tag (set by the parser).
+
+    Setup kwargs: ``friction``, ``robot`` (for its clock), optional ``thresholds``.
+    """
+
+    INPUT_PORTS = ports(
+        mode=PortInformation(FrictionMode, required=False, description="LC or SC"),
+        fingers=PortInformation(str, required=False, default_value="both"),
+        tolerance=PortInformation(float, required=False, default_value=DEFAULT_TOLERANCE),
+        hold_frames=PortInformation(int, required=False, default_value=DEFAULT_HOLD_FRAMES),
+        timeout=PortInformation(float, required=False, default_value=DEFAULT_WAIT_TIMEOUT_S),
+    )
+    OUTPUT_PORTS = ports()
+    CHECKS: ClassVar[Mapping[str, PortCheck]] = {
+        "mode": friction_mode_check(),
+        "fingers": finger_set_check(),
+        "tolerance": number_check(0.0, 0.5, lo_open=True),
+        "hold_frames": count_check(1, 10_000),
+        "timeout": number_check(0.0, 3600.0, lo_open=True, unit="s"),
+    }
+
+    def __init__(
+        self,
+        mode: FrictionMode | str | None = None,
+        fingers: str | None = None,
+        tolerance: float | None = None,
+        hold_frames: int | None = None,
+        timeout: float | None = None,
+        name: str = "",
+        behaviour_class_name: str | None = None,
+    ) -> None:
+        super().__init__(
+            name,
+            behaviour_class_name,
+            mode=mode,
+            fingers=fingers,
+            tolerance=tolerance,
+            hold_frames=hold_frames,
+            timeout=timeout,
+        )
+        self._board = attach_mode_reader(self)
+        self._friction: FrictionLoop | None = None
+        self._robot: Robot | None = None
+        self._thresholds = DEFAULT_THRESHOLDS
+        self._fingers: tuple[Finger, ...] = ()
+        self._modes: tuple[FrictionMode, ...] = ()
+        self._targets: list[float] = []
+        self._last_stamp: list[float] = []
+        self._counts: list[int] = []
+        self._in_contact: list[bool] = []
+        self._tolerance = DEFAULT_TOLERANCE
+        self._hold = DEFAULT_HOLD_FRAMES
+        self._deadline = math.inf
+        self._timeout = DEFAULT_WAIT_TIMEOUT_S
+
+    def bind(self, kwargs: Mapping[str, Any]) -> None:
+        """Take ``friction``, ``robot`` and ``thresholds``."""
+        self._friction = require(self.name, kwargs, "friction", FrictionLoop)
+        self._robot = require(self.name, kwargs, "robot", Robot)
+        self._thresholds = thresholds_from(self.name, kwargs)
+
+    def begin(self) -> None:
+        """Fix the targets and the deadline; frames already seen do not count."""
+        assert self._friction is not None and self._robot is not None
+        values = self.read_inputs()
+        self._fingers = values["fingers"]
+        self._modes = target_modes(self, self._board, values["mode"], self._fingers)
+        self._targets = [self._thresholds.target(m) for m in self._modes]
+        self._tolerance = values["tolerance"]
+        self._hold = values["hold_frames"]
+        self._timeout = values["timeout"]
+        self._deadline = self._robot.clock.now() + self._timeout
+        states = [self._friction.state(f) for f in self._fingers]
+        self._last_stamp = [-math.inf if math.isnan(s.stamp) else s.stamp for s in states]
+        self._counts = [0] * len(self._fingers)
+        self._in_contact = [s.contact for s in states]
+        self.feedback_message = "waiting for " + ", ".join(
+            f"{f} {m}" for f, m in zip(self._fingers, self._modes, strict=True)
+        )
+
+    def poll(self) -> Status:
+        """Count new frames within the band; SUCCESS, RUNNING, or FAILURE with a reason."""
+        assert self._friction is not None and self._robot is not None
+        done = True
+        for i, finger in enumerate(self._fingers):
+            state = self._friction.state(finger)
+            if state.stamp > self._last_stamp[i]:
+                self._last_stamp[i] = state.stamp
+                if state.contact:
+                    self._in_contact[i] = True
+                    if abs(state.r_img - self._targets[i]) <= self._tolerance:
+                        self._counts[i] += 1
+                    else:
+                        self._counts[i] = 0
+                elif self._in_contact[i]:
+                    return self.fail(
+                        f"{finger} finger lost contact while waiting for {self._modes[i]} "
+                        f"(r_img {state.r_img:.2f})"
+                    )
+                else:
+                    self._counts[i] = 0
+            if self._counts[i] < self._hold:
+                done = False
+        if done:
+            self.feedback_message = "settled: " + ", ".join(
+                f"{f} {m}" for f, m in zip(self._fingers, self._modes, strict=True)
+            )
+            return Status.SUCCESS
+        if self._robot.clock.now() >= self._deadline:
+            return self.fail(self._timeout_reason())
+        return Status.RUNNING
+
+    def _timeout_reason(self) -> str:
+        assert self._friction is not None
+        parts = []
+        for i, finger in enumerate(self._fingers):
+            state = self._friction.state(finger)
+            parts.append(
+                f"{finger} r_img {state.r_img:.2f} (target {self._targets[i]:.2f} "
+                f"+- {self._tolerance:.2f}, {self._counts[i]}/{self._hold} frames"
+                f"{'' if state.contact else ', no contact'})"
+            )
+        modes = "/".join(sorted({str(m) for m in self._modes}))
+        return f"timed out after {self._timeout:g} s waiting for {modes}: " + "; ".join(parts)
