@@ -71,9 +71,21 @@ class Planner:
     # -- geometry in the plate frame ----------------------------------------
 
     @property
+    def anchor_material(self) -> float:
+        """Tube (m, unstretched) from hook A to where the final route leaves the cylinder.
+
+        That piece is laid in SC at the wrap strain, and the capstan friction
+        of the cylinder keeps it there afterwards.
+        """
+        _, _, at = self._departure()
+        return at / (1.0 + self.scene.strains.wrap)
+
+    @property
     def hook_strain(self) -> float:
-        """Strain of the tube with both hooks on their pins (route length / length - 1)."""
-        return self.final_route.length / self.scene.tube.length - 1.0
+        """Strain of the tube between the cylinder and pin B once hook B is on pin B."""
+        start, _, _ = self._departure()
+        span = float(np.hypot(*(self._pin_b - start)))
+        return span / (self.scene.tube.length - self.anchor_material) - 1.0
 
     def _base(self, xy: Vec, z: float, direction: Sequence[float] | Vec) -> Pose:
         p = self._origin + np.array([xy[0], xy[1], z])
@@ -94,18 +106,32 @@ class Planner:
         return start, u, rt.length - t_end
 
     def route_point(self, s: float, route: str, strain: float) -> tuple[Vec, Vec]:
-        """Where material point ``s`` (m from hook A) lies, stretched by ``strain``.
+        """Where material point ``s`` (m from hook A) lies.
+
+        On the straight route the tube from pin A to ``s`` is stretched by
+        ``strain``. On the wrapped route the anchor piece is at the wrap strain
+        and the rest, up to ``s``, at ``strain``.
 
         Returns:
             (xy in the plate frame, unit direction of the tube there).
         """
-        length = s * (1.0 + strain)
         if route == "straight":
-            return self._pin_a + length * self._u0, self._u0
-        start, u, at = self._departure()
-        if length < at:
-            raise ConfigError("grip_point.s", f"a point past the wrap (> {at:.3f} m)", s)
-        return start + (length - at) * u, u
+            return self._pin_a + s * (1.0 + strain) * self._u0, self._u0
+        start, u, _ = self._departure()
+        beyond = s - self.anchor_material
+        if beyond <= 0.0:
+            raise ConfigError(
+                "grip_point.s", f"a point past the wrap (> {self.anchor_material:.3f} m)", s
+            )
+        return start + beyond * (1.0 + strain) * u, u
+
+    def held_point(self, pose: Pose, route: str) -> float:
+        """The material point (m from hook A) the fingers hold at ``pose``, as planned."""
+        xy = self._plate_xy(pose)
+        if route == "straight":
+            return float(np.hypot(*(xy - self._pin_a))) / (1.0 + self.scene.strains.slide)
+        start, u, _ = self._departure()
+        return self.anchor_material + float((xy - start) @ u) / (1.0 + self.scene.strains.slide)
 
     # -- named targets --------------------------------------------------------
 
@@ -170,7 +196,7 @@ class Planner:
         """
         sc = self.scene
         xy0 = self._plate_xy(start)
-        s_held = float(np.hypot(*(xy0 - self._pin_a))) / (1.0 + sc.strains.slide)
+        s_held = self.held_point(start, "straight")
         target_len = s_held * (1.0 + sc.strains.wrap)
         d_start, u_end, at = self._departure()
         if target_len <= at:
@@ -216,10 +242,8 @@ class Planner:
         last tangent; hook B is the tube's end, ``length - s`` beyond the fingers.
         """
         sc = self.scene
-        d_start, u, at = self._departure()
-        along = float((self._plate_xy(start) - d_start) @ u)
-        s_held = (at + along) / (1.0 + sc.strains.slide)
-        tail = sc.tube.length - s_held
+        _, u, _ = self._departure()
+        tail = sc.tube.length - self.held_point(start, "wrapped")
         over = self._pin_b - tail * u
         h = sc.heights
         return self._checked(

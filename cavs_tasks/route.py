@@ -68,7 +68,9 @@ def tangent_angle(point: Vec, circle: Circle, sigma: int, leaving: bool) -> floa
     rel = point - circle.c
     rho = float(np.hypot(rel[0], rel[1]))
     alpha = math.atan2(float(rel[1]), float(rel[0]))
-    offset = math.acos(min(1.0, circle.radius / rho))
+    # A point on or inside the circle (the tube over the cylinder's top) has no
+    # tangent: it is taken as on the circle.
+    offset = math.acos(min(1.0, circle.radius / rho)) if rho > 0.0 else 0.0
     sign = -1.0 if leaving else 1.0
     return alpha + sign * sigma * offset
 

@@ -1,0 +1,26 @@
+"""The simulated backend: a UR5-like arm, the two-finger sensible-CAVS gripper and the tube plate."""
+
+from cavs_tasks.drivers.sim.config import (
+    ArmLimits,
+    CameraFault,
+    CameraSettings,
+    GripperSettings,
+    SimConfig,
+    TubePhysics,
+)
+from cavs_tasks.drivers.sim.referee import Verdict, judge
+from cavs_tasks.drivers.sim.world import SimClock, SimWorld, TraceRow
+
+__all__ = [
+    "ArmLimits",
+    "CameraFault",
+    "CameraSettings",
+    "GripperSettings",
+    "SimClock",
+    "SimConfig",
+    "SimWorld",
+    "TraceRow",
+    "TubePhysics",
+    "Verdict",
+    "judge",
+]

@@ -1,0 +1,209 @@
+"""A Cartesian arm that tracks waypoints within speed, acceleration and workspace limits.
+
+The simulator needs no inverse kinematics (the ROS 2 backend does, in
+:mod:`cavs_tasks.kinematics.ur5`): the TCP moves along straight segments
+through the waypoints with a trapezoidal speed profile, and the tool's
+orientation turns with the progress along each segment (slerp), or at the
+angular-speed limit where a segment is a pure rotation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from cavs_tasks.drivers.base import MotionState, MotionStatus, Pose, Workspace
+from cavs_tasks.drivers.sim.config import ArmLimits
+from cavs_tasks.errors import SafetyLimitError
+
+__all__ = ["SimArm", "slerp"]
+
+Quat = npt.NDArray[np.float64]
+
+#: Distance under which the TCP counts as at its waypoint, m.
+ARRIVAL_TOLERANCE_M = 1e-6
+
+
+def slerp(q0: Quat, q1: Quat, t: float) -> Quat:
+    """Spherical interpolation between unit quaternions (x, y, z, w), shortest path."""
+    dot = float(q0 @ q1)
+    if dot < 0.0:
+        q1, dot = -q1, -dot
+    if dot > 0.9995:
+        q = q0 + t * (q1 - q0)
+        return q / np.linalg.norm(q)
+    theta = math.acos(dot)
+    return (math.sin((1 - t) * theta) * q0 + math.sin(t * theta) * q1) / math.sin(theta)
+
+
+def _angle(q0: Quat, q1: Quat) -> float:
+    return 2.0 * math.acos(min(1.0, abs(float(q0 @ q1))))
+
+
+class SimArm:
+    """The simulated arm. Implements :class:`cavs_tasks.drivers.base.Arm`.
+
+    Args:
+        start: Initial TCP pose.
+        workspace: Box the TCP must stay in.
+        limits: Speed and acceleration limits.
+        on_refused: Called with the error each time a command is refused, so the
+            referee can count it.
+    """
+
+    def __init__(
+        self,
+        start: Pose,
+        workspace: Workspace,
+        limits: ArmLimits,
+        on_refused: Callable[[SafetyLimitError], None] = lambda e: None,
+    ) -> None:
+        self._p = start.xyz.copy()
+        self._q = np.asarray(start.orientation, dtype=np.float64)
+        self._workspace = workspace
+        self._limits = limits
+        self._on_refused = on_refused
+        self._path: list[tuple[npt.NDArray[np.float64], Quat]] = []
+        self._seg_start: tuple[npt.NDArray[np.float64], Quat] = (self._p.copy(), self._q.copy())
+        self._speed = 0.0
+        self._v = 0.0
+        self._status = MotionStatus(MotionState.IDLE)
+        self._stopping = False
+
+    # -- Arm protocol -------------------------------------------------------------
+
+    @property
+    def workspace(self) -> Workspace:
+        """The box the TCP is allowed in."""
+        return self._workspace
+
+    def pose(self) -> Pose:
+        """The current TCP pose."""
+        return Pose(
+            (float(self._p[0]), float(self._p[1]), float(self._p[2])),
+            (float(self._q[0]), float(self._q[1]), float(self._q[2]), float(self._q[3])),
+        )
+
+    def move_to(self, target: Pose, speed: float) -> None:
+        """Start a straight-line motion to ``target`` at ``speed`` m/s."""
+        self.move_along([target], speed)
+
+    def move_along(self, waypoints: Sequence[Pose], speed: float) -> None:
+        """Start a motion through ``waypoints``; refuses (and moves nothing) outside the limits."""
+        if not waypoints:
+            self._refuse(SafetyLimitError("waypoints", "at least one waypoint", []))
+        if not (math.isfinite(speed) and 0.0 < speed <= self._limits.max_speed_m_s):
+            self._refuse(
+                SafetyLimitError(
+                    "speed", f"a speed in (0, {self._limits.max_speed_m_s}] m/s", speed
+                )
+            )
+        for i, wp in enumerate(waypoints):
+            if not self._workspace.contains(wp.position):
+                self._refuse(
+                    SafetyLimitError(
+                        f"waypoints[{i}]",
+                        f"a position inside the workspace {self._workspace.lower}.."
+                        f"{self._workspace.upper} m",
+                        wp.position,
+                    )
+                )
+        self._path = [(wp.xyz.copy(), np.asarray(wp.orientation)) for wp in waypoints]
+        self._seg_start = (self._p.copy(), self._q.copy())
+        self._speed = speed
+        self._stopping = False
+        self._status = MotionStatus(MotionState.RUNNING)
+
+    def status(self) -> MotionStatus:
+        """The state of the current or last motion."""
+        return self._status
+
+    def cancel(self) -> None:
+        """Decelerate to a stop; the motion ends CANCELLED."""
+        if self._status.state is MotionState.RUNNING:
+            self._stopping = True
+
+    def stop(self) -> None:
+        """Halt at once (protective stop)."""
+        self._path = []
+        self._v = 0.0
+        self._stopping = False
+        if self._status.state is MotionState.RUNNING:
+            self._status = MotionStatus(MotionState.FAILED, "protective stop")
+
+    # -- simulation -----------------------------------------------------------------
+
+    def _refuse(self, error: SafetyLimitError) -> None:
+        self._on_refused(error)
+        raise error
+
+    def step(self, dt: float) -> None:
+        """Advance the TCP by ``dt`` seconds."""
+        if self._status.state is not MotionState.RUNNING:
+            return
+        a = self._limits.max_accel_m_s2
+        if self._stopping:
+            self._v = max(0.0, self._v - a * dt)
+            if self._v == 0.0:
+                self._path = []
+                self._status = MotionStatus(MotionState.CANCELLED, "cancelled")
+                return
+            self._advance(self._v * dt, dt)
+            return
+        remaining = self._remaining()
+        v_brake = math.sqrt(2.0 * a * remaining)
+        self._v = min(self._speed, self._v + a * dt, max(v_brake, a * dt))
+        self._advance(self._v * dt, dt)
+        if not self._path:
+            self._v = 0.0
+            self._status = MotionStatus(MotionState.SUCCEEDED)
+
+    def _remaining(self) -> float:
+        total, prev = 0.0, self._p
+        for p, _ in self._path:
+            total += float(np.linalg.norm(p - prev))
+            prev = p
+        return total
+
+    def _advance(self, budget: float, dt: float) -> None:
+        """Move ``budget`` metres along the path in ``dt``, turning the tool with the progress.
+
+        Where a segment turns the tool faster than the angular limit allows at
+        this speed, the linear progress is slowed to keep within it.
+        """
+        w_max = self._limits.max_angular_speed_rad_s
+        while self._path and budget >= 0.0:
+            target_p, target_q = self._path[0]
+            start_p, start_q = self._seg_start
+            seg = float(np.linalg.norm(target_p - start_p))
+            dist = float(np.linalg.norm(target_p - self._p))
+            turn = _angle(self._q, target_q)
+            if seg <= ARRIVAL_TOLERANCE_M:
+                # A pure rotation: turn at the angular limit.
+                step = w_max * dt
+                if turn <= step:
+                    self._q = target_q.copy()
+                    self._arrive()
+                    continue
+                self._q = slerp(self._q, target_q, step / turn)
+                return
+            seg_turn = _angle(start_q, target_q)
+            if seg_turn > 0.0:
+                budget = min(budget, w_max * dt * seg / seg_turn)
+            if dist <= budget + ARRIVAL_TOLERANCE_M:
+                budget -= dist
+                self._p = target_p.copy()
+                self._q = target_q.copy()
+                self._arrive()
+                continue
+            self._p = self._p + (target_p - self._p) * (budget / dist)
+            progress = 1.0 - float(np.linalg.norm(target_p - self._p)) / seg
+            self._q = slerp(start_q, target_q, progress)
+            return
+
+    def _arrive(self) -> None:
+        self._path.pop(0)
+        self._seg_start = (self._p.copy(), self._q.copy())

@@ -1,0 +1,241 @@
+"""Configuration of the simulated robot and task plate: every physical default, with its source.
+
+The paper gives the plate's dimensions and the CAVS's behaviour (Figs. 3, 4,
+7); it does not give the tube's stiffness, the hooks' holding force, the
+friction between tube and plate or cylinder, or the robot's limits. Each of
+those is a named default here with the reason for its value. The physics
+contracts (``tests/sim/test_contracts.py``) hold over +-20 % around each of
+them, not only at these points.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from cavs_tasks.errors import ConfigError
+from cavs_tasks.model.geometry import CavsGeometry
+from cavs_tasks.model.mechanics import (
+    DEFAULT_FORCE_CURVE,
+    DEFAULT_FRICTION,
+    ForceCurve,
+    FrictionCoefficients,
+)
+
+__all__ = [
+    "ArmLimits",
+    "CameraFault",
+    "CameraSettings",
+    "GripperSettings",
+    "SimConfig",
+    "TubePhysics",
+]
+
+
+def _positive(obj: object, *, allow_zero: tuple[str, ...] = ()) -> None:
+    """Check that every float field of a dataclass is finite and positive."""
+    for f in fields(obj):  # type: ignore[arg-type]
+        value = getattr(obj, f.name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            continue
+        lo_ok = value >= 0 if f.name in allow_zero else value > 0
+        if not (math.isfinite(value) and lo_ok):
+            expected = (
+                "a finite number >= 0" if f.name in allow_zero else "a positive finite number"
+            )
+            raise ConfigError(f"{type(obj).__name__}.{f.name}", expected, value)
+
+
+@dataclass(frozen=True)
+class TubePhysics:
+    """The silicone tube (Ø8 mm x 320 mm, Sec. V-B) and its hooks. SI units.
+
+    Args:
+        axial_stiffness_n: EA, force per unit strain, N. Not in the paper:
+            a soft silicone tube, 8 mm outer and 6 mm inner diameter (22 mm²)
+            with E about 0.9 MPa (Shore 20A-25A silicone), gives about 20 N.
+        radial_stiffness_n_per_mm: Stiffness of one half of the tube's wall as
+            one finger squeezes it, N/mm, in series with the CAVS. Not in the
+            paper: a thin silicone wall is soft across; 3 N/mm keeps each
+            finger's deformation a single-valued function of its position (it
+            exceeds the steepest fall of Fig. 3's buckling branch), so the
+            branch is followed without snapping.
+        plate_friction: Coefficient of friction of the tube on the plate. Not
+            in the paper; 0.6, silicone on an acrylic plate.
+        linear_weight_n_per_m: Weight per length, N/m; 22 mm² of silicone at
+            1.1 g/cm³ is 0.24 N/m.
+        cylinder_friction: Coefficient of the capstan friction of the tube on
+            the cylinder. Not in the paper; 0.6, silicone rubber on a smooth
+            plastic or metal part (rubber friction is high).
+        hook_hold_n: In-plane pull at which a hook slides off its pin, N. Not
+            in the paper; a hook seated on a pin and pulled along the tube holds
+            well: 4 N, above every tension an SC grip can apply (about 2.4 N),
+            so the hooks stay on and a wrong mode shows in where the tube is.
+        hook_lift_n: Vertical pull that lifts a hook off its pin, N. Not in the
+            paper; between the LC and SC longitudinal grip capacities, so that
+            fingertips in LC slide up off a hooked tube while SC lifts the hook.
+        hook_tolerance_m: Largest distance from hook B to pin B's axis at which
+            lowering hooks it, m. Not in the paper; ±2.5 mm, a hook loop of 9 mm
+            inner diameter on a 4 mm pin.
+        cavs_half_length_m: Half the CAVS length along the finger, m (25 mm,
+            Sec. V-A): the fingertips lose the tube when it is further than
+            this along the finger axis.
+    """
+
+    axial_stiffness_n: float = 20.0
+    radial_stiffness_n_per_mm: float = 3.0
+    plate_friction: float = 0.6
+    linear_weight_n_per_m: float = 0.24
+    cylinder_friction: float = 0.6
+    hook_hold_n: float = 4.0
+    hook_lift_n: float = 3.0
+    hook_tolerance_m: float = 0.0025
+    cavs_half_length_m: float = 0.0125
+
+    def __post_init__(self) -> None:
+        _positive(self)
+
+
+@dataclass(frozen=True)
+class ArmLimits:
+    """Cartesian limits of the simulated arm's TCP. Not in the paper; moderate UR5 values.
+
+    Args:
+        max_speed_m_s: Largest commanded linear speed, m/s.
+        max_accel_m_s2: Linear acceleration limit, m/s².
+        max_angular_speed_rad_s: Largest rotation rate of the tool, rad/s.
+    """
+
+    max_speed_m_s: float = 0.25
+    max_accel_m_s2: float = 0.5
+    max_angular_speed_rad_s: float = 1.5
+
+    def __post_init__(self) -> None:
+        _positive(self)
+
+
+@dataclass(frozen=True)
+class GripperSettings:
+    """The parallel gripper's two fingers (Sec. V-A). Metres, opening positive.
+
+    Args:
+        min_m: Closest a finger's CAVS surface comes to the centre plane, m.
+        max_m: Widest opening of one finger, m (a 40 mm stroke in all).
+        speed_m_s: Finger speed, m/s; one eq. (12) close step of 0.5 mm takes
+            17 ms, under one 30 Hz frame.
+        initial_m: Position of both fingers at the start, m (open: the 8 mm
+            tube fits between them).
+    """
+
+    min_m: float = 0.0
+    max_m: float = 0.020
+    speed_m_s: float = 0.030
+    initial_m: float = 0.012
+
+    def __post_init__(self) -> None:
+        _positive(self, allow_zero=("min_m",))
+        if not self.min_m <= self.initial_m <= self.max_m:
+            raise ConfigError(
+                "GripperSettings.initial_m",
+                f"a position in [{self.min_m}, {self.max_m}] m",
+                self.initial_m,
+            )
+
+
+@dataclass(frozen=True)
+class CameraFault:
+    """A fault injected into one fingertip camera over a window of sim time.
+
+    Args:
+        kind: "freeze" (the last frame repeats, stamp unchanged), "blackout"
+            (fresh black frames), "drop" (each frame lost with ``rate``) or
+            "noise" (extra Gaussian noise of ``sigma`` DN).
+        finger: "left", "right" or "both".
+        start_s: Sim time the fault begins, s.
+        end_s: Sim time it ends, s (inf: never).
+        rate: Drop probability for "drop".
+        sigma: Extra noise for "noise", DN.
+    """
+
+    kind: str
+    finger: str = "both"
+    start_s: float = 0.0
+    end_s: float = math.inf
+    rate: float = 0.0
+    sigma: float = 0.0
+
+    def __post_init__(self) -> None:
+        kinds = ("freeze", "blackout", "drop", "noise")
+        if self.kind not in kinds:
+            raise ConfigError("camera_fault.kind", f"one of {list(kinds)}", self.kind)
+        if self.finger not in ("left", "right", "both"):
+            raise ConfigError("camera_fault.finger", "left, right or both", self.finger)
+        if not (self.start_s >= 0 and self.end_s > self.start_s):
+            raise ConfigError(
+                "camera_fault.window", "0 <= start_s < end_s", (self.start_s, self.end_s)
+            )
+        if not 0.0 <= self.rate <= 1.0:
+            raise ConfigError("camera_fault.rate", "a probability in [0, 1]", self.rate)
+        if not (math.isfinite(self.sigma) and self.sigma >= 0):
+            raise ConfigError("camera_fault.sigma", "a noise level >= 0 DN", self.sigma)
+
+
+@dataclass(frozen=True)
+class CameraSettings:
+    """The fingertip cameras. Defaults: 320 x 240 at 30 Hz with sensor noise.
+
+    Args:
+        width: Frame width, px.
+        height: Frame height, px.
+        rate_hz: Frame rate, Hz.
+        noise_sigma: Sensor noise, DN (8-bit).
+        faults: Faults to inject.
+    """
+
+    width: int = 320
+    height: int = 240
+    rate_hz: float = 30.0
+    noise_sigma: float = 3.0
+    faults: tuple[CameraFault, ...] = ()
+
+    def __post_init__(self) -> None:
+        for name, lo in (("width", 16), ("height", 16)):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < lo:
+                raise ConfigError(f"camera.{name}", f"an integer >= {lo} px", value)
+        if not (math.isfinite(self.rate_hz) and 0 < self.rate_hz <= 1000):
+            raise ConfigError("camera.rate_hz", "a rate in (0, 1000] Hz", self.rate_hz)
+        if not (math.isfinite(self.noise_sigma) and self.noise_sigma >= 0):
+            raise ConfigError("camera.noise_sigma", "a noise level >= 0 DN", self.noise_sigma)
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Everything the simulator needs besides the scene.
+
+    Args:
+        seed: Seed of every random draw (camera noise, drops); equal seeds give
+            equal traces.
+        physics_rate_hz: Rate of the quasi-static physics step, Hz.
+        tube: The tube and its hooks.
+        arm: The arm's limits.
+        gripper: The gripper's fingers.
+        camera: The fingertip cameras.
+        geometry: The CAVS camera model (Table I).
+        force_curve: The CAVS force-deformation curve (Fig. 3).
+        friction: The CAVS friction lines (Fig. 4).
+    """
+
+    seed: int = 0
+    physics_rate_hz: float = 150.0
+    tube: TubePhysics = field(default_factory=TubePhysics)
+    arm: ArmLimits = field(default_factory=ArmLimits)
+    gripper: GripperSettings = field(default_factory=GripperSettings)
+    camera: CameraSettings = field(default_factory=CameraSettings)
+    geometry: CavsGeometry = field(default_factory=CavsGeometry)
+    force_curve: ForceCurve = DEFAULT_FORCE_CURVE
+    friction: FrictionCoefficients = DEFAULT_FRICTION
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.physics_rate_hz) and 10 <= self.physics_rate_hz <= 10000):
+            raise ConfigError("physics_rate_hz", "a rate in [10, 10000] Hz", self.physics_rate_hz)

@@ -1,0 +1,77 @@
+"""One finger's CAVS pressed against the tube, in series with the tube's wall (Sec. III, Fig. 3).
+
+A finger that penetrates the tube's undeformed outline by p (mm) shares p
+between the CAVS (deformation d, force F(d) of Fig. 3) and the tube's wall
+(compression F / k). Equilibrium is
+
+    h(d) = d + F(d) / k = p.
+
+Fig. 3 is not monotonic, so h need not be either: where F falls faster than
+k the equilibrium folds and the CAVS snaps through. The solver therefore
+follows the branch the CAVS is on: from its last deformation it moves up or
+down (whichever way the imbalance pushes) to the nearest equilibrium, never
+jumping to another branch. With the default wall stiffness h is monotonic and
+the answer is unique; the branch rule matters for softer tubes.
+
+Past ``d_bottom_mm`` (the end of the modelled linkage) the CAVS is solid and
+the wall takes the rest; that is far past the SC range and flagged as
+overload by the referee long before.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cavs_tasks.model.mechanics import ForceCurve
+
+__all__ = ["CavsContact"]
+
+#: Resolution of the equilibrium table, mm.
+TABLE_STEP_MM = 0.001
+
+
+class CavsContact:
+    """The deformation of one finger's CAVS for a given penetration, on a continuous branch.
+
+    Args:
+        curve: Force-deformation curve of the CAVS (Fig. 3).
+        wall_stiffness_n_per_mm: Stiffness of the tube's wall in series, N/mm.
+        d_bottom_mm: Deformation at which the CAVS bottoms out, mm.
+    """
+
+    def __init__(
+        self, curve: ForceCurve, wall_stiffness_n_per_mm: float, d_bottom_mm: float
+    ) -> None:
+        self._d = np.arange(0.0, d_bottom_mm + TABLE_STEP_MM / 2, TABLE_STEP_MM)
+        self._f = np.asarray(curve.force_n(self._d), dtype=np.float64)
+        self._h = self._d + self._f / wall_stiffness_n_per_mm
+        self._k = wall_stiffness_n_per_mm
+        self._i = 0
+        self.d_mm = 0.0
+        self.force_n = 0.0
+
+    def update(self, penetration_mm: float) -> float:
+        """Move to the equilibrium for a new penetration; returns the deformation, mm."""
+        h, n = self._h, self._h.size
+        if penetration_mm <= 0.0:
+            self._i, self.d_mm, self.force_n = 0, 0.0, 0.0
+            return 0.0
+        i = self._i
+        if penetration_mm >= h[i]:
+            ahead = h[i:] >= penetration_mm
+            if not ahead.any():  # bottomed out: the wall takes the rest
+                self._i = n - 1
+                self.d_mm = float(self._d[-1])
+                self.force_n = float(self._f[-1] + (penetration_mm - h[-1]) * self._k)
+                return self.d_mm
+            j = i + int(np.argmax(ahead))
+        else:
+            below = h[: i + 1] <= penetration_mm
+            j = int(np.nonzero(below)[0][-1]) + 1 if below.any() else 1
+        j = min(max(j, 1), n - 1)
+        h0, h1 = h[j - 1], h[j]
+        t = 0.0 if h1 == h0 else min(1.0, max(0.0, (penetration_mm - h0) / (h1 - h0)))
+        self._i = j - 1 if t < 1.0 else j
+        self.d_mm = float(self._d[j - 1] + t * TABLE_STEP_MM)
+        self.force_n = float(self._f[j - 1] + t * (self._f[j] - self._f[j - 1]))
+        return self.d_mm

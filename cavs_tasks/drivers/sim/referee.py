@@ -1,0 +1,83 @@
+"""The referee: judges a simulated run from the physics alone, independent of any tree.
+
+A run succeeds if and only if, at its end (Sec. V-B's goal):
+
+- hook B is on pin B;
+- hook A is still on pin A;
+- the tube wraps the cylinder with at least 120 deg of contact arc;
+- the tube was never dropped;
+- no finger was overloaded beyond the SC range of Fig. 3 (2.0 N).
+
+Every failed condition comes with a reason. Commands the simulator refused
+(outside the finger limits or the workspace) are counted and reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from cavs_tasks.drivers.sim.tube import TubeEvent, TubeModel
+
+__all__ = ["MIN_WRAP_DEG", "Verdict", "judge"]
+
+#: Contact arc the tube must keep on the cylinder, deg (the issue's goal).
+MIN_WRAP_DEG = 120.0
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The referee's judgement of a run.
+
+    Args:
+        success: Every condition holds.
+        reasons: One sentence per failed condition (empty on success).
+        wrap_deg: Final contact arc on the cylinder, deg.
+        refused_commands: Commands the simulator refused.
+        events: Everything that happened to the tube, in order.
+    """
+
+    success: bool
+    reasons: tuple[str, ...]
+    wrap_deg: float
+    refused_commands: int
+    events: tuple[TubeEvent, ...] = field(repr=False, default=())
+
+
+def judge(
+    tube: TubeModel, overloads: list[str], refused: int, min_wrap_deg: float = MIN_WRAP_DEG
+) -> Verdict:
+    """Judge the final state of ``tube`` and the run's history.
+
+    Args:
+        tube: The tube at the end of the run.
+        overloads: One sentence per finger overload seen during the run.
+        refused: Number of commands refused during the run.
+        min_wrap_deg: Contact arc required, deg.
+    """
+    reasons: list[str] = []
+    events = tuple(tube.events)
+
+    def last(kind: str) -> str | None:
+        texts = [e.text for e in events if e.kind == kind]
+        return texts[-1] if texts else None
+
+    if not tube.hook_b_on:
+        reasons.append(
+            last("hook_b_off") or last("hook_b_miss") or "hook B was never lowered onto pin B"
+        )
+    if not tube.hook_a_on:
+        reasons.append(last("hook_a_off") or "hook A is off pin A")
+    theta, _ = tube.final_route_theta()
+    wrap_deg = math.degrees(theta)
+    if tube.held:
+        reasons.append("the fingers still hold the tube at the end of the run")
+    elif wrap_deg < min_wrap_deg:
+        reasons.append(
+            f"the tube touches the cylinder over {wrap_deg:.0f} deg (needs {min_wrap_deg:.0f})"
+        )
+    drops = [e.text for e in events if e.kind == "drop"]
+    if drops:
+        reasons.append(drops[0])
+    reasons.extend(overloads)
+    return Verdict(not reasons, tuple(reasons), wrap_deg, refused, events)

@@ -1,0 +1,235 @@
+"""The simulated robot and task plate on one deterministic clock.
+
+:class:`SimWorld` owns the arm, the gripper, the fingertip cameras, the
+tube and its own clock. :meth:`SimWorld.step` advances everything by one
+physics step: the arm and fingers move, each finger's CAVS deformation is
+solved against the tube (:mod:`.contact`), the tube's tensions, slips and
+hooks are updated (:mod:`.tube`), and the cameras capture a frame when one is
+due. Nothing reads the wall clock; equal seeds give equal traces.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from cavs_tasks.drivers.base import FINGERS, Finger, Pose, Robot
+from cavs_tasks.drivers.sim.arm import SimArm
+from cavs_tasks.drivers.sim.cameras import SimCameras
+from cavs_tasks.drivers.sim.config import SimConfig
+from cavs_tasks.drivers.sim.contact import CavsContact
+from cavs_tasks.drivers.sim.gripper import SimGripper
+from cavs_tasks.drivers.sim.referee import Verdict, judge
+from cavs_tasks.drivers.sim.tube import GripLoad, TubeModel
+from cavs_tasks.errors import SafetyLimitError
+from cavs_tasks.model.mechanics import friction_capacity
+from cavs_tasks.route import Circle
+from cavs_tasks.scene import Scene
+
+__all__ = ["SimClock", "SimWorld", "TraceRow"]
+
+#: Half the width of a finger across the grip axis, m: the tube must cross the
+#: fingertips within this to be grasped. Not in the paper (its Fig. 8 gripper).
+FINGER_HALF_WIDTH_M = 0.010
+
+
+class SimClock:
+    """Sim time, advanced only by :class:`SimWorld`. Implements ``Clock``."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def now(self) -> float:
+        """Current sim time, s."""
+        return self.t
+
+
+@dataclass(frozen=True)
+class TraceRow:
+    """One camera frame's worth of the simulator's true state (for tests and logs)."""
+
+    t: float
+    tcp: tuple[float, float, float]
+    fingers_m: tuple[float, float]
+    d_mm: tuple[float, float]
+    force_n: tuple[float, float]
+    s_g: float
+    tension_n: float
+    hooks: tuple[bool, bool]
+
+
+def _rotation(q: tuple[float, float, float, float]) -> npt.NDArray[np.float64]:
+    x, y, z, w = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+class SimWorld:
+    """A deterministic, seeded, quasi-static simulation of the robot and the tube plate.
+
+    Args:
+        scene: The task plate.
+        config: Physics, limits, cameras and seed.
+        start: Initial TCP pose; the scene's "home" pose by default.
+        trace: Record a :class:`TraceRow` at every camera frame.
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        config: SimConfig | None = None,
+        start: Pose | None = None,
+        trace: bool = False,
+    ) -> None:
+        self.scene = scene
+        self.config = cfg = config or SimConfig()
+        self.clock = SimClock()
+        self.refused: list[SafetyLimitError] = []
+        home = start or scene.poses.get("home") or Pose((0.4, 0.0, 0.2), (1.0, 0.0, 0.0, 0.0))
+        self.arm = SimArm(home, scene.workspace, cfg.arm, self.refused.append)
+        self.gripper = SimGripper(cfg.gripper, self.refused.append)
+        self.cameras = SimCameras(cfg.camera, cfg.geometry, cfg.seed)
+        circle = Circle(scene.cylinder.center, (scene.cylinder.diameter + scene.tube.diameter) / 2)
+        self.tube = TubeModel(scene, cfg.tube, circle)
+        self.contacts = {
+            f: CavsContact(
+                cfg.force_curve, cfg.tube.radial_stiffness_n_per_mm, cfg.geometry.d_max_mm
+            )
+            for f in FINGERS
+        }
+        self.overloads: list[str] = []
+        self._overloaded: set[Finger] = set()
+        self.trace: list[TraceRow] | None = [] if trace else None
+        self._dt = 1.0 / cfg.physics_rate_hz
+        self._origin = np.asarray(scene.origin, dtype=np.float64)
+
+    @property
+    def robot(self) -> Robot:
+        """The simulated robot as behaviours and the runner see it."""
+        return Robot(arm=self.arm, gripper=self.gripper, cameras=self.cameras, clock=self.clock)
+
+    @property
+    def dt(self) -> float:
+        """The physics step, s."""
+        return self._dt
+
+    def deformation_mm(self, finger: Finger) -> float:
+        """True CAVS deformation of ``finger``, mm."""
+        return self.contacts[finger].d_mm
+
+    def r_img_true(self, finger: Finger) -> float:
+        """True r_img of ``finger`` from its deformation, eq. (11)."""
+        return self.config.geometry.r_img(self.contacts[finger].d_mm)
+
+    def step(self) -> None:
+        """Advance the whole simulation by one physics step."""
+        dt = self._dt
+        self.clock.t += dt
+        t = self.clock.t
+        self.arm.step(dt)
+        self.gripper.step(dt)
+        self._contact(t)
+        if self.cameras.due(t):
+            self.cameras.capture(t, {f: c.d_mm for f, c in self.contacts.items()})
+            if self.trace is not None:
+                self._record(t)
+
+    def advance(self, duration_s: float) -> None:
+        """Step the simulation for ``duration_s`` seconds of sim time."""
+        for _ in range(max(0, round(duration_s / self._dt))):
+            self.step()
+
+    def verdict(self) -> Verdict:
+        """The referee's judgement of the run so far."""
+        return judge(self.tube, self.overloads, len(self.refused))
+
+    # -- physics ------------------------------------------------------------------
+
+    def _contact(self, t: float) -> None:
+        pose = self.arm.pose()
+        rot = _rotation(pose.orientation)
+        x_t, y_t, z_t = rot[:, 0], rot[:, 1], rot[:, 2]
+        tcp_xy = pose.xyz[:2] - self._origin[:2]
+        z = float(pose.xyz[2] - self._origin[2])
+        tube = self.tube
+        ph = self.config.tube
+        y_plane = y_t[:2] / max(float(np.hypot(*y_t[:2])), 1e-9)
+        if tube.held:
+            lateral, vertical, s = tube.lateral_offset, tube.v_offset, tube.s_g
+        else:
+            s, point, _ = tube.nearest(tcp_xy)
+            rel = point - tcp_xy
+            lateral = float(rel @ y_plane)
+            along = float(rel @ x_t[:2])
+            vertical = tube.lying_z - z
+            if abs(along) > FINGER_HALF_WIDTH_M:
+                vertical = math.inf
+        reach = abs(vertical) <= ph.cavs_half_length_m
+        pos = self.gripper.positions()
+        r_t = tube.radius
+        pen = {
+            Finger.LEFT: (r_t - (pos[Finger.LEFT] - lateral)) * 1000.0,
+            Finger.RIGHT: (r_t - (pos[Finger.RIGHT] + lateral)) * 1000.0,
+        }
+        for f in FINGERS:
+            self.contacts[f].update(pen[f] if reach else -1.0)
+            force = self.contacts[f].force_n
+            limit = self.config.force_curve.f_sc_top_n
+            if force > limit and f not in self._overloaded:
+                self._overloaded.add(f)
+                self.overloads.append(
+                    f"{f.value} finger overloaded: {force:.2f} N beyond the SC range "
+                    f"(max {limit:.2f} N, Fig. 3) at t = {t:.2f} s"
+                )
+        both = all(self.contacts[f].d_mm > 0.0 for f in FINGERS)
+        if both and not tube.held:
+            tube.grasp(t, s, lateral, vertical)
+        elif tube.held and not both:
+            lost = [f.value for f in FINGERS if self.contacts[f].d_mm <= 0.0]
+            tube.release(t, f"{' and '.join(lost)} finger lost contact")
+        if tube.held:
+            grip_xy = tcp_xy + lateral * y_plane
+            pull = np.array([*tube._end_dir, 0.0])
+            tube.step_held(
+                t,
+                grip_xy,
+                z,
+                GripLoad(
+                    in_plane_n=self._capacity(float(np.arccos(min(1.0, abs(pull @ z_t))))),
+                    vertical_n=self._capacity(float(np.arccos(min(1.0, abs(z_t[2]))))),
+                ),
+            )
+
+    def _capacity(self, angle_rad: float) -> float:
+        """Two-finger friction capacity against a pull at ``angle_rad`` to the CAVS axis, N."""
+        cfg = self.config
+        return sum(
+            friction_capacity(self.contacts[f].d_mm, angle_rad, cfg.friction, cfg.force_curve)
+            for f in FINGERS
+        )
+
+    def _record(self, t: float) -> None:
+        assert self.trace is not None
+        p = self.arm.pose().position
+        pos = self.gripper.positions()
+        tube = self.tube
+        self.trace.append(
+            TraceRow(
+                t=t,
+                tcp=p,
+                fingers_m=(pos[Finger.LEFT], pos[Finger.RIGHT]),
+                d_mm=(self.contacts[Finger.LEFT].d_mm, self.contacts[Finger.RIGHT].d_mm),
+                force_n=(self.contacts[Finger.LEFT].force_n, self.contacts[Finger.RIGHT].force_n),
+                s_g=tube.s_g,
+                tension_n=tube.tension_grip,
+                hooks=(tube.hook_a_on, tube.hook_b_on),
+            )
+        )
