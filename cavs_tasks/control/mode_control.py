@@ -1,0 +1,281 @@
+"""Per-finger friction-mode control: targets, finger positions, saturation, convergence.
+
+The runtime loop owns the clock, the camera and the gripper; this module owns
+the arithmetic. Once per camera frame per finger the loop calls
+:meth:`FrictionModeControl.update` with that finger's r_img and sends the
+returned ``position_mm`` to the gripper (converted to metres there).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import NamedTuple, TypeVar
+
+from cavs_tasks.control.controller import (
+    FINGER_NAMES,
+    FrictionController,
+    check_config_number,
+    check_r_img,
+)
+from cavs_tasks.errors import ConfigError, SafetyLimitError
+from cavs_tasks.model.modes import DEFAULT_THRESHOLDS, FrictionMode, ModeThresholds
+
+__all__ = ["Convergence", "FingerCommand", "FingerTravel", "FrictionModeControl"]
+
+_T = TypeVar("_T")
+
+
+@dataclass(frozen=True)
+class FingerTravel:
+    """Travel of one finger along the grip axis, mm (opening positive).
+
+    The millimetre twin of ``drivers.base.FingerLimits``.
+
+    Raises:
+        ConfigError: If a bound is not finite or min_mm >= max_mm.
+    """
+
+    min_mm: float
+    max_mm: float
+
+    def __post_init__(self) -> None:
+        check_config_number("finger_travel.min_mm", self.min_mm, lambda v: True, "a finite mm")
+        check_config_number(
+            "finger_travel.max_mm",
+            self.max_mm,
+            lambda v: v > self.min_mm,
+            f"a finite mm above min_mm = {self.min_mm}",
+        )
+
+
+@dataclass(frozen=True)
+class Convergence:
+    """When a finger counts as converged: |r_img - r_target| <= tolerance for ``frames`` frames.
+
+    Args:
+        tolerance: Band half-width, fraction. Default 0.03 (not from the paper:
+            a tenth of the gap between the LC target 0.40 and the SC threshold,
+            and below the 0.04 between the LC target and the LC boundary 0.44).
+        frames: Consecutive in-band frames required, >= 1. Default 5 (not from
+            the paper; a sixth of a second at 30 frames/s).
+
+    Raises:
+        ConfigError: If tolerance is not in (0, 1) or frames is not a positive int.
+    """
+
+    tolerance: float = 0.03
+    frames: int = 5
+
+    def __post_init__(self) -> None:
+        check_config_number(
+            "convergence.tolerance", self.tolerance, lambda v: 0 < v < 1, "a fraction in (0, 1)"
+        )
+        if isinstance(self.frames, bool) or not isinstance(self.frames, int) or self.frames < 1:
+            raise ConfigError("convergence.frames", "an integer >= 1", self.frames)
+
+
+class FingerCommand(NamedTuple):
+    """What to do with one finger after one camera frame. mm, opening positive."""
+
+    finger: str
+    """``"left"`` or ``"right"``."""
+    delta_mm: float
+    """The step applied this frame, after saturation, mm."""
+    requested_mm: float
+    """The controller's step before saturation, mm."""
+    position_mm: float
+    """The commanded absolute finger position after the step, mm (send this)."""
+    saturated: bool
+    """The requested step would have crossed a finger limit; it stopped at the limit."""
+    converged: bool
+    """r_img has been within the tolerance of the target for the required frames."""
+    frames_in_band: int
+    """Consecutive frames, this one included, with r_img within the tolerance."""
+    r_img: float
+    """The r_img this command answers, fraction."""
+    r_target: float | None
+    """The target r_img, fraction; None while no target is set (the finger holds)."""
+
+    @property
+    def position_m(self) -> float:
+        """The commanded position in metres, for the gripper interface."""
+        return self.position_mm / 1000.0
+
+
+@dataclass
+class _FingerState:
+    controller: FrictionController
+    travel: FingerTravel
+    position_mm: float
+    mode: FrictionMode | None = None
+    r_target: float | None = None
+    frames_in_band: int = 0
+
+
+class FrictionModeControl:
+    """Both fingers' friction-mode control: one controller, target and position per finger.
+
+    Args:
+        controller: One controller for both fingers, or a mapping with one per
+            finger (for per-finger step sizes, the subscript i of eq. (12)).
+        travel: The finger travel, one for both or a mapping per finger, mm.
+        positions_mm: The current position of each finger, mm (each inside its travel).
+        thresholds: Mode targets (LC 0.40, SC 1.00 by default).
+        convergence: The convergence band and frame count.
+
+    Raises:
+        ConfigError: If a finger is missing or unknown in a mapping, or an
+            argument has the wrong type.
+        SafetyLimitError: If a starting position lies outside its travel.
+    """
+
+    def __init__(
+        self,
+        controller: FrictionController | Mapping[str, FrictionController],
+        travel: FingerTravel | Mapping[str, FingerTravel],
+        positions_mm: Mapping[str, float],
+        thresholds: ModeThresholds = DEFAULT_THRESHOLDS,
+        convergence: Convergence | None = None,
+    ) -> None:
+        controllers = _per_finger("controller", controller, FrictionController)
+        travels = _per_finger("travel", travel, FingerTravel)
+        positions: dict[str, float] = _per_finger("positions_mm", positions_mm, (int, float))
+        if not isinstance(thresholds, ModeThresholds):
+            raise ConfigError("thresholds", "a ModeThresholds", thresholds)
+        self._thresholds = thresholds
+        self._convergence = Convergence() if convergence is None else convergence
+        self._fingers = {
+            name: _FingerState(controllers[name], travels[name], 0.0) for name in FINGER_NAMES
+        }
+        for name in FINGER_NAMES:
+            self.sync_position(name, positions[name])
+
+    @property
+    def convergence(self) -> Convergence:
+        """The convergence criterion in use."""
+        return self._convergence
+
+    def set_target(self, mode: FrictionMode, fingers: Iterable[str] = FINGER_NAMES) -> None:
+        """Drive ``fingers`` to ``mode``: r_img 0.40 for LC, 1.00 for SC. Resets their convergence.
+
+        Raises:
+            ConfigError: For TRANSITION (not a target) or an unknown finger.
+        """
+        r_target = self._thresholds.target(mode)
+        for name in fingers:
+            state = self._state(name)
+            state.mode, state.r_target, state.frames_in_band = mode, r_target, 0
+
+    def clear_target(self, fingers: Iterable[str] = FINGER_NAMES) -> None:
+        """Stop driving ``fingers``: later updates command no step until a new target.
+
+        Raises:
+            ConfigError: For an unknown finger.
+        """
+        for name in fingers:
+            state = self._state(name)
+            state.mode, state.r_target, state.frames_in_band = None, None, 0
+
+    def target(self, finger: str) -> FrictionMode | None:
+        """The mode ``finger`` is driven to, or None."""
+        return self._state(finger).mode
+
+    def position_mm(self, finger: str) -> float:
+        """The last commanded (or synced) position of ``finger``, mm."""
+        return self._state(finger).position_mm
+
+    def converged(self, finger: str) -> bool:
+        """Whether ``finger`` has met the convergence criterion at its last update."""
+        state = self._state(finger)
+        return state.r_target is not None and state.frames_in_band >= self._convergence.frames
+
+    def sync_position(self, finger: str, position_mm: float) -> None:
+        """Take ``finger``'s position from the gripper (after a hold or an outside move), mm.
+
+        Raises:
+            SafetyLimitError: If the position lies outside the finger's travel.
+        """
+        state = self._state(finger)
+        travel = state.travel
+        if isinstance(position_mm, bool) or not (
+            isinstance(position_mm, (int, float)) and travel.min_mm <= position_mm <= travel.max_mm
+        ):
+            raise SafetyLimitError(
+                f"{finger}.position_mm",
+                f"a position in [{travel.min_mm:g}, {travel.max_mm:g}] mm",
+                position_mm,
+            )
+        state.position_mm = float(position_mm)
+
+    def update(self, finger: str, r_img: float) -> FingerCommand:
+        """Process one camera frame of ``finger``: step its controller, saturate, count.
+
+        Convergence is judged on this frame's r_img (before the step acts).
+        A step that would cross a travel limit stops at the limit and the
+        command is flagged ``saturated``.
+
+        Args:
+            finger: ``"left"`` or ``"right"``.
+            r_img: The frame's red-area ratio, fraction.
+
+        Raises:
+            ConfigError: For an unknown finger.
+            ModelInputError: If r_img is NaN, negative or above 1.5.
+        """
+        state = self._state(finger)
+        r = check_r_img(r_img)
+        if state.r_target is None:
+            requested = 0.0
+            state.frames_in_band = 0
+        else:
+            requested = state.controller.step(r, state.r_target)
+            in_band = abs(r - state.r_target) <= self._convergence.tolerance
+            state.frames_in_band = state.frames_in_band + 1 if in_band else 0
+        wanted = state.position_mm + requested
+        position = min(max(wanted, state.travel.min_mm), state.travel.max_mm)
+        saturated = position != wanted
+        delta = position - state.position_mm
+        state.position_mm = position
+        return FingerCommand(
+            finger=str(finger),
+            delta_mm=delta,
+            requested_mm=requested,
+            position_mm=position,
+            saturated=saturated,
+            converged=self.converged(finger),
+            frames_in_band=state.frames_in_band,
+            r_img=r,
+            r_target=state.r_target,
+        )
+
+    def _state(self, finger: str) -> _FingerState:
+        try:
+            return self._fingers[finger]
+        except (KeyError, TypeError):
+            raise ConfigError("finger", f"one of {list(FINGER_NAMES)}", finger) from None
+
+
+def _per_finger(
+    name: str, value: _T | Mapping[str, _T], kind: type | tuple[type, ...]
+) -> dict[str, _T]:
+    """One value for both fingers, or a mapping with exactly the two fingers."""
+    if isinstance(value, Mapping):
+        unknown = sorted(set(map(str, value)) - set(FINGER_NAMES))
+        missing = [f for f in FINGER_NAMES if f not in value]
+        if unknown or missing:
+            raise ConfigError(
+                name, f"a mapping with exactly {list(FINGER_NAMES)}", sorted(map(str, value))
+            )
+        values: dict[str, _T] = {f: value[f] for f in FINGER_NAMES}
+    else:
+        values = dict.fromkeys(FINGER_NAMES, value)
+    for finger, item in values.items():
+        if isinstance(item, bool) or not isinstance(item, kind):
+            raise ConfigError(f"{name}[{finger}]", f"a {_kind_name(kind)}", item)
+    return values
+
+
+def _kind_name(kind: type | tuple[type, ...]) -> str:
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    return " or ".join(k.__name__ for k in kinds)

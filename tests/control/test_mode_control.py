@@ -1,0 +1,335 @@
+"""FrictionModeControl: per-finger targets, saturation at the travel limits, convergence."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from finger_double import SimulatedFinger
+
+from cavs_tasks.control import (
+    FINGER_NAMES,
+    BangBangController,
+    Convergence,
+    FingerCommand,
+    FingerTravel,
+    FrictionModeControl,
+    ModelBasedController,
+)
+from cavs_tasks.drivers.base import Finger
+from cavs_tasks.errors import ConfigError, ModelInputError, SafetyLimitError
+from cavs_tasks.model.modes import FrictionMode, ModeThresholds
+
+TRAVEL = FingerTravel(min_mm=-10.0, max_mm=10.0)
+START = {"left": 0.0, "right": 0.0}
+
+
+def _control(controller=None, travel=TRAVEL, positions=START, **kw) -> FrictionModeControl:  # type: ignore[no-untyped-def]
+    return FrictionModeControl(
+        BangBangController() if controller is None else controller, travel, positions, **kw
+    )
+
+
+# ---------------------------------------------------------------------------
+# Targets and steps.
+# ---------------------------------------------------------------------------
+
+
+def test_no_target_no_step() -> None:
+    control = _control()
+    command = control.update("left", 0.7)
+    assert command == FingerCommand(
+        finger="left",
+        delta_mm=0.0,
+        requested_mm=0.0,
+        position_mm=0.0,
+        saturated=False,
+        converged=False,
+        frames_in_band=0,
+        r_img=0.7,
+        r_target=None,
+    )
+    assert control.target("left") is None
+
+
+def test_targets_come_from_the_mode_thresholds() -> None:
+    control = _control()
+    control.set_target(FrictionMode.SC)
+    assert control.target("left") is FrictionMode.SC
+    assert control.update("left", 0.5).r_target == 1.00
+    control.set_target(FrictionMode.LC, ["right"])
+    assert control.update("right", 0.5).r_target == 0.40
+    assert control.update("left", 0.5).r_target == 1.00  # untouched
+    custom = _control(thresholds=ModeThresholds(lc_target=0.35))
+    custom.set_target(FrictionMode.LC)
+    assert custom.update("left", 0.5).r_target == 0.35
+    with pytest.raises(ConfigError, match="mode"):
+        control.set_target(FrictionMode.TRANSITION)
+
+
+def test_steps_accumulate_into_the_commanded_position() -> None:
+    control = _control()
+    control.set_target(FrictionMode.LC)
+    first = control.update("left", 0.6)  # above 0.40 + eps: open 0.25
+    second = control.update("left", 0.2)  # below: close 0.5
+    assert (first.delta_mm, first.position_mm) == (0.25, 0.25)
+    assert (second.delta_mm, second.position_mm) == (-0.5, -0.25)
+    assert second.position_m == pytest.approx(-0.25e-3)
+    assert control.position_mm("left") == -0.25
+    assert control.position_mm("right") == 0.0
+
+
+def test_per_finger_controllers() -> None:
+    control = _control(
+        {
+            "left": BangBangController(open_step_mm=0.1, close_step_mm=-0.2),
+            "right": BangBangController(),
+        }
+    )
+    control.set_target(FrictionMode.LC)
+    assert control.update("left", 0.6).delta_mm == 0.1
+    assert control.update("right", 0.6).delta_mm == 0.25
+    assert control.update("left", 0.1).delta_mm == -0.2
+    assert control.update("right", 0.1).delta_mm == -0.5
+
+
+def test_per_finger_travel_and_driver_finger_names() -> None:
+    control = _control(
+        travel={"left": FingerTravel(-5.0, 0.1), "right": FingerTravel(-5.0, 5.0)},
+        positions={Finger.LEFT: 0.0, Finger.RIGHT: 0.0},
+    )
+    control.set_target(FrictionMode.LC, [Finger.LEFT, Finger.RIGHT])
+    left = control.update(Finger.LEFT, 0.9)
+    right = control.update(Finger.RIGHT, 0.9)
+    assert left.delta_mm == pytest.approx(0.1)
+    assert left.saturated
+    assert (right.delta_mm, right.saturated) == (0.25, False)
+    assert left.finger == "left"
+
+
+def test_clear_target_stops_stepping_and_convergence() -> None:
+    control = _control(convergence=Convergence(tolerance=0.03, frames=1))
+    control.set_target(FrictionMode.LC)
+    assert control.update("left", 0.40).converged
+    control.clear_target(["left"])
+    command = control.update("left", 0.9)
+    assert (command.delta_mm, command.converged, command.r_target) == (0.0, False, None)
+    assert control.update("right", 0.40).converged
+
+
+# ---------------------------------------------------------------------------
+# Saturation: stop at the limit, and say so.
+# ---------------------------------------------------------------------------
+
+
+def test_opening_past_the_limit_is_saturated_and_flagged() -> None:
+    control = _control(travel=FingerTravel(-10.0, 0.1))
+    control.set_target(FrictionMode.LC)
+    command = control.update("left", 0.9)  # wants +0.25, only 0.1 left
+    assert command.requested_mm == 0.25
+    assert command.delta_mm == pytest.approx(0.1)
+    assert command.position_mm == 0.1
+    assert command.saturated
+    again = control.update("left", 0.9)  # already at the limit
+    assert (again.delta_mm, again.position_mm, again.saturated) == (0.0, 0.1, True)
+    released = control.update("left", 0.1)  # closing moves away from the limit
+    assert released.delta_mm == pytest.approx(-0.5)
+    assert not released.saturated
+
+
+def test_closing_past_the_limit_is_saturated_and_flagged() -> None:
+    control = _control(travel=FingerTravel(-0.3, 10.0))
+    control.set_target(FrictionMode.SC)
+    command = control.update("right", 0.2)  # wants -0.5, only -0.3 left
+    assert command.requested_mm == -0.5
+    assert command.position_mm == -0.3
+    assert command.delta_mm == pytest.approx(-0.3)
+    assert command.saturated
+    assert control.update("right", 0.2).saturated
+
+
+def test_a_step_ending_exactly_on_the_limit_is_not_saturated() -> None:
+    control = _control(travel=FingerTravel(-0.5, 10.0))
+    control.set_target(FrictionMode.SC)
+    command = control.update("left", 0.2)
+    assert (command.position_mm, command.saturated) == (-0.5, False)
+
+
+def test_holding_at_a_limit_is_not_saturation() -> None:
+    control = _control(travel=FingerTravel(-10.0, 0.0))
+    control.set_target(FrictionMode.LC)
+    assert not control.update("left", 0.40).saturated
+
+
+# ---------------------------------------------------------------------------
+# Convergence: |r - target| <= tolerance for N consecutive frames.
+# ---------------------------------------------------------------------------
+
+
+def test_convergence_counter_semantics() -> None:
+    # binary-exact target and tolerance, so the band's edge is exactly representable
+    control = _control(
+        thresholds=ModeThresholds(lc_target=0.375),
+        convergence=Convergence(tolerance=0.03125, frames=3),
+    )
+    control.set_target(FrictionMode.LC)
+    sequence = [
+        (0.39, 1, False),  # in band
+        (0.34375, 2, False),  # on the band's edge, which is included
+        (0.40625, 3, True),  # the other edge; third consecutive frame: converged
+        (0.375, 4, True),  # stays converged while in band
+        (0.5, 0, False),  # out of band: resets
+        (float(np.nextafter(0.34375, 0.0)), 0, False),  # just outside
+        (0.375, 1, False),
+        (0.375, 2, False),
+        (0.375, 3, True),
+    ]
+    for r, frames, converged in sequence:
+        command = control.update("left", r)
+        assert (command.frames_in_band, command.converged) == (frames, converged), r
+        assert control.converged("left") is converged
+    assert not control.converged("right")  # fingers count separately
+
+
+def test_convergence_is_judged_on_the_frame_before_its_step() -> None:
+    control = _control(convergence=Convergence(tolerance=0.03, frames=1))
+    control.set_target(FrictionMode.LC)
+    command = control.update("left", 0.42)  # in band, yet eq. (12) still opens
+    assert command.converged
+    assert command.delta_mm == 0.25
+
+
+def test_set_target_resets_convergence() -> None:
+    control = _control(convergence=Convergence(tolerance=0.03, frames=2))
+    control.set_target(FrictionMode.LC)
+    control.update("left", 0.40)
+    assert control.update("left", 0.40).converged
+    control.set_target(FrictionMode.LC)  # same mode again: still a reset
+    assert not control.converged("left")
+    assert control.update("left", 0.40).frames_in_band == 1
+
+
+def test_default_convergence() -> None:
+    assert Convergence() == Convergence(tolerance=0.03, frames=5)
+    assert _control().convergence == Convergence()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"tolerance": 0.0}, "tolerance"),
+        ({"tolerance": 1.0}, "tolerance"),
+        ({"tolerance": math.nan}, "tolerance"),
+        ({"frames": 0}, "frames"),
+        ({"frames": 2.5}, "frames"),
+        ({"frames": True}, "frames"),
+    ],
+)
+def test_bad_convergence_raises(kwargs: dict[str, float], field: str) -> None:
+    with pytest.raises(ConfigError, match=field):
+        Convergence(**kwargs)  # type: ignore[arg-type]
+
+
+# ---------------------------------------------------------------------------
+# Closed loop on two simulated fingers.
+# ---------------------------------------------------------------------------
+
+
+def _two_finger_loop(control: FrictionModeControl, frames: int) -> list[dict[str, FingerCommand]]:
+    fingers = {
+        "left": SimulatedFinger(position_mm=0.0, contact_mm=-1.0),  # touching 1 mm in
+        "right": SimulatedFinger(position_mm=0.0, contact_mm=0.5, object_stiffness_n_per_mm=8.0),
+    }
+    history = []
+    for _ in range(frames):
+        commands = {name: control.update(name, f.r_img()) for name, f in fingers.items()}
+        for name, f in fingers.items():
+            f.position_mm = commands[name].position_mm
+        history.append(commands)
+    return history
+
+
+def test_model_based_loop_converges_both_fingers_and_switches_modes() -> None:
+    control = _control(ModelBasedController())
+    control.set_target(FrictionMode.SC)
+    history = _two_finger_loop(control, 15)
+    assert all(history[-1][name].converged for name in FINGER_NAMES)
+    frames_to_converge = [
+        next(k for k, h in enumerate(history) if h[name].converged) for name in FINGER_NAMES
+    ]
+    assert max(frames_to_converge) <= 12
+    assert not any(c.saturated for h in history for c in h.values())
+
+
+def test_eq12_limit_cycle_never_meets_the_default_convergence_on_a_rigid_contact() -> None:
+    # 0.1 mm off the 0.25 mm lattice, so no step lands in the deadband: the
+    # cycle's r_img swing (about 0.14 at LC) exceeds the 0.03 band.
+    control = _control(positions={"left": 0.0, "right": 0.0})
+    control.set_target(FrictionMode.LC)
+    finger = SimulatedFinger(position_mm=0.0, contact_mm=-0.1)
+    converged = []
+    for _ in range(80):
+        command = control.update("left", finger.r_img())
+        finger.position_mm = command.position_mm
+        converged.append(command.converged)
+    assert not any(converged)
+
+
+# ---------------------------------------------------------------------------
+# Validation.
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("bad", [math.nan, -0.1, 1.51, 40.0, math.inf])
+def test_bad_r_img_raises(bad: float) -> None:
+    control = _control()
+    control.set_target(FrictionMode.LC)
+    with pytest.raises(ModelInputError, match="r_img"):
+        control.update("left", bad)
+    with pytest.raises(ModelInputError, match="r_img"):
+        _control().update("left", bad)  # refused even with no target
+
+
+def test_unknown_finger_raises() -> None:
+    control = _control()
+    for call in (
+        lambda: control.update("middle", 0.4),
+        lambda: control.set_target(FrictionMode.LC, ["thumb"]),
+        lambda: control.position_mm("LEFT"),
+    ):
+        with pytest.raises(ConfigError, match="finger"):
+            call()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"controller": {"left": BangBangController()}}, "controller"),
+        ({"controller": "eq. (12)"}, "controller"),
+        ({"travel": {"left": TRAVEL, "right": TRAVEL, "thumb": TRAVEL}}, "travel"),
+        ({"travel": (-1.0, 1.0)}, "travel"),
+        ({"positions": {"left": 0.0}}, "positions_mm"),
+        ({"positions": {"left": 0.0, "right": "0"}}, "positions_mm"),
+        ({"thresholds": {"lc_target": 0.4}}, "thresholds"),
+    ],
+)
+def test_bad_construction_raises_config_error(kwargs: dict[str, object], field: str) -> None:
+    with pytest.raises(ConfigError, match=field):
+        _control(**kwargs)
+
+
+def test_positions_outside_travel_raise_safety_limit_error() -> None:
+    with pytest.raises(SafetyLimitError, match=r"right\.position_mm"):
+        _control(positions={"left": 0.0, "right": 11.0})
+    control = _control()
+    with pytest.raises(SafetyLimitError, match=r"left\.position_mm"):
+        control.sync_position("left", math.nan)
+    control.sync_position("left", -10.0)
+    assert control.position_mm("left") == -10.0
+
+
+@pytest.mark.parametrize(("lo", "hi"), [(1.0, 1.0), (2.0, 1.0), (math.nan, 1.0), (0.0, math.inf)])
+def test_bad_travel_raises(lo: float, hi: float) -> None:
+    with pytest.raises(ConfigError, match="finger_travel"):
+        FingerTravel(lo, hi)
