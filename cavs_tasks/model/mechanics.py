@@ -148,11 +148,11 @@ class ForceCurve:
     # -- evaluation ------------------------------------------------------------
 
     def _segment(self, d: FloatArray) -> tuple[FloatArray, ...]:
-        """Per point: segment start x0, length h, t in [0, 1], loads y0, y1, slopes m0, m1."""
+        """Per point: segment length h, t in [0, 1], end loads y0, y1 and end slopes m0, m1."""
         x, y, m = self._x, self._y, self._m
         k = np.clip(np.searchsorted(x, d, side="right") - 1, 0, len(x) - 2)
         h = x[k + 1] - x[k]
-        return x[k], h, (d - x[k]) / h, y[k], y[k + 1], m[k], m[k + 1]
+        return h, (d - x[k]) / h, y[k], y[k + 1], m[k], m[k + 1]
 
     @staticmethod
     def _hermite(
@@ -165,14 +165,14 @@ class ForceCurve:
         return result
 
     def _force(self, d: FloatArray) -> FloatArray:
-        _x0, h, t, y0, y1, m0, m1 = self._segment(d)
+        h, t, y0, y1, m0, m1 = self._segment(d)
         inside = self._hermite(t, h, y0, y1, m0, m1)
         beyond = self._y[-1] + self._m[-1] * (d - self._x[-1])
         result: FloatArray = np.where(d >= self._x[-1], beyond, inside)
         return result
 
     def _stiffness(self, d: FloatArray) -> FloatArray:
-        _x0, h, t, y0, y1, m0, m1 = self._segment(d)
+        h, t, y0, y1, m0, m1 = self._segment(d)
         secant = (y1 - y0) / h
         u = 1.0 - t
         # Factored so the sign is exact next to the zero-slope extrema.
