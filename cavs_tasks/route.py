@@ -65,9 +65,9 @@ def tangent_angle(point: Vec, circle: Circle, sigma: int, leaving: bool) -> floa
         leaving: False for the tangent the string arrives on from ``point``
             (the anchor side), True for the one it leaves on toward ``point``.
     """
-    rel = point - circle.c
-    rho = float(np.hypot(rel[0], rel[1]))
-    alpha = math.atan2(float(rel[1]), float(rel[0]))
+    rx, ry = float(point[0]) - circle.center[0], float(point[1]) - circle.center[1]
+    rho = math.hypot(rx, ry)
+    alpha = math.atan2(ry, rx)
     # A point on or inside the circle (the tube over the cylinder's top) has no
     # tangent: it is taken as on the circle.
     offset = math.acos(min(1.0, circle.radius / rho)) if rho > 0.0 else 0.0
@@ -81,16 +81,18 @@ def wrap_onset(anchor: Vec, end: Vec, circle: Circle) -> int:
     Returns:
         +1 or -1 if the segment passes inside the circle (it catches), else 0.
     """
-    seg = end - anchor
-    seg_len2 = float(seg @ seg)
+    ax, ay = float(anchor[0]), float(anchor[1])
+    sx, sy = float(end[0]) - ax, float(end[1]) - ay
+    seg_len2 = sx * sx + sy * sy
     if seg_len2 == 0.0:
         return 0
-    t = float(np.clip((circle.c - anchor) @ seg / seg_len2, 0.0, 1.0))
-    closest = anchor + t * seg
-    if float(np.hypot(*(closest - circle.c))) >= circle.radius or t in (0.0, 1.0):
+    ox, oy = circle.center[0] - ax, circle.center[1] - ay
+    t = (ox * sx + oy * sy) / seg_len2
+    if not 0.0 < t < 1.0:
         return 0
-    cross = seg[0] * (circle.c - anchor)[1] - seg[1] * (circle.c - anchor)[0]
-    return 1 if cross > 0 else -1
+    if math.hypot(ox - t * sx, oy - t * sy) >= circle.radius:
+        return 0
+    return 1 if sx * oy - sy * ox > 0 else -1
 
 
 def _arc(anchor: Vec, end: Vec, circle: Circle, sigma: int, theta_prev: float) -> float:
@@ -124,19 +126,21 @@ def taut_route(
         theta = _arc(anchor, end, circle, sigma, theta_prev)
         if theta > 0.0:
             r = circle.radius
-            t_a = math.sqrt(max(0.0, float((anchor - circle.c) @ (anchor - circle.c)) - r * r))
-            t_e = math.sqrt(max(0.0, float((end - circle.c) @ (end - circle.c)) - r * r))
+            cx, cy = circle.center
+            t_a = math.sqrt(max(0.0, (anchor[0] - cx) ** 2 + (anchor[1] - cy) ** 2 - r * r))
+            t_e = math.sqrt(max(0.0, (end[0] - cx) ** 2 + (end[1] - cy) ** 2 - r * r))
             phi_e = tangent_angle(end, circle, sigma, leaving=True)
-            leave = circle.c + r * np.array([math.cos(phi_e), math.sin(phi_e)])
-            direction = _unit(end - leave)
+            direction = _unit(
+                float(end[0]) - cx - r * math.cos(phi_e), float(end[1]) - cy - r * math.sin(phi_e)
+            )
             return Route(t_a + r * theta + t_e, theta, sigma, t_a + r * theta / 2, direction)
-    seg = end - anchor
-    length = float(np.hypot(seg[0], seg[1]))
-    return Route(length, 0.0, 0, length, _unit(seg))
+    sx, sy = float(end[0] - anchor[0]), float(end[1] - anchor[1])
+    length = math.hypot(sx, sy)
+    return Route(length, 0.0, 0, length, _unit(sx, sy))
 
 
-def _unit(v: Vec) -> tuple[float, float]:
-    n = float(np.hypot(v[0], v[1]))
+def _unit(x: float, y: float) -> tuple[float, float]:
+    n = math.hypot(x, y)
     if n == 0.0:
         return (1.0, 0.0)
-    return (float(v[0] / n), float(v[1] / n))
+    return (x / n, y / n)

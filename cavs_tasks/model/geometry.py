@@ -39,7 +39,7 @@ from scipy.optimize import brentq
 
 from cavs_tasks.errors import ConfigError, ModelInputError
 
-__all__ = ["CavsGeometry", "Eq9Form", "LinkagePose"]
+__all__ = ["R_MAX", "CavsGeometry", "Eq9Form", "LinkagePose"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -257,7 +257,7 @@ class CavsGeometry:
         t = self._table
         if isinstance(d_mm, np.ndarray):
             _check_range(d_mm, "d_mm", 0.0, self.d_max_mm, "mm")
-            return np.interp(d_mm, t.d, t.r)
+            return np.asarray(np.interp(d_mm, t.d, t.r), dtype=np.float64)
         _check_scalar(d_mm, "d_mm", 0.0, self.d_max_mm, "mm")
         return float(np.interp(d_mm, t.d, t.r))
 
@@ -281,7 +281,7 @@ class CavsGeometry:
         hi = min(R_MAX, self.r_max)
         if isinstance(r, np.ndarray):
             _check_range(r, "r", 0.0, hi, "")
-            return np.interp(r, t.r, t.d)
+            return np.asarray(np.interp(r, t.r, t.d), dtype=np.float64)
         _check_scalar(r, "r", 0.0, hi, "")
         return float(np.interp(r, t.r, t.d))
 

@@ -301,15 +301,20 @@ class FrictionCoefficients:
     The paper prints none of these numbers. Each default is an assumption
     consistent with what Sec. III states: SC friction over twice LC friction;
     longitudinal about twice lateral; longitudinal with the larger LC-to-SC
-    change ratio (2.67 against 2.5 here); a non-zero intercept from adhesion.
+    change ratio (4.33 against 4.0 here); a non-zero intercept from adhesion.
+    The SC slopes sit toward the high end of "over twice": with the normal
+    forces of Fig. 3 at the two control targets (1.40 N at r_img 0.40, 1.14 N
+    at 1.00) a two-finger SC grip then holds about 2.8 times an LC grip, the
+    margin the tube task needs between sliding and holding (see the
+    simulator's physics contracts).
 
     Args:
         mu_lc_lateral: Slope in LC, lateral pull. Assumed 0.30.
-        mu_sc_lateral: Slope in SC, lateral pull. Assumed 0.75 (2.5 x LC).
+        mu_sc_lateral: Slope in SC, lateral pull. Assumed 1.2 (4 x LC).
         mu_lc_longitudinal: Slope in LC, longitudinal pull. Assumed 0.60
             (2 x lateral).
-        mu_sc_longitudinal: Slope in SC, longitudinal pull. Assumed 1.60
-            (2.67 x LC, about 2 x lateral).
+        mu_sc_longitudinal: Slope in SC, longitudinal pull. Assumed 2.6
+            (4.33 x LC, about 2 x lateral).
         adhesion_lateral_n: Intercept, lateral, N. Assumed 0.05 N.
         adhesion_longitudinal_n: Intercept, longitudinal, N. Assumed 0.08 N.
 
@@ -319,9 +324,9 @@ class FrictionCoefficients:
     """
 
     mu_lc_lateral: float = 0.30
-    mu_sc_lateral: float = 0.75
+    mu_sc_lateral: float = 1.2
     mu_lc_longitudinal: float = 0.60
-    mu_sc_longitudinal: float = 1.60
+    mu_sc_longitudinal: float = 2.6
     adhesion_lateral_n: float = 0.05
     adhesion_longitudinal_n: float = 0.08
 

@@ -291,11 +291,6 @@ def test_arrays_return_arrays_of_the_same_shape(form: Eq9Form, d: np.ndarray) ->
     assert back.shape == inside.shape
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="geometry.py: a 0-d array goes through np.interp and comes back as np.float64, "
-    "not an ndarray of shape (); wrap the result in np.asarray(...) in r_img and deformation",
-)
 def test_zero_dimensional_array_returns_zero_dimensional_array() -> None:
     geometry = CavsGeometry()
     assert isinstance(geometry.r_img(np.array(1.0)), np.ndarray)

@@ -358,7 +358,7 @@ def test_capacity_on_the_axes_is_the_f_max_line(d: float) -> None:
     if d <= LC_END:
         assert lon == pytest.approx(0.60 * f_n + 0.08, rel=1e-12)
     if d >= SC_START:
-        assert lat == pytest.approx(0.75 * f_n + 0.05, rel=1e-12)
+        assert lat == pytest.approx(1.2 * f_n + 0.05, rel=1e-12)
 
 
 @settings(max_examples=200, deadline=None)

@@ -8,6 +8,7 @@ from cavs_tasks.drivers.sim.config import (
     SimConfig,
     TubePhysics,
 )
+from cavs_tasks.drivers.sim.backend import SimBackend
 from cavs_tasks.drivers.sim.referee import Verdict, judge
 from cavs_tasks.drivers.sim.world import SimClock, SimWorld, TraceRow
 
@@ -16,6 +17,7 @@ __all__ = [
     "CameraFault",
     "CameraSettings",
     "GripperSettings",
+    "SimBackend",
     "SimClock",
     "SimConfig",
     "SimWorld",

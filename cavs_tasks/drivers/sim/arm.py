@@ -67,6 +67,7 @@ class SimArm:
         self._limits = limits
         self._on_refused = on_refused
         self._path: list[tuple[npt.NDArray[np.float64], Quat]] = []
+        self._beyond: list[float] = []
         self._seg_start: tuple[npt.NDArray[np.float64], Quat] = (self._p.copy(), self._q.copy())
         self._speed = 0.0
         self._v = 0.0
@@ -79,6 +80,19 @@ class SimArm:
     def workspace(self) -> Workspace:
         """The box the TCP is allowed in."""
         return self._workspace
+
+    @property
+    def position(self) -> npt.NDArray[np.float64]:
+        """The TCP position, m (a read-only view for the simulator's own use)."""
+        view = self._p.view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def quaternion(self) -> tuple[float, float, float, float]:
+        """The TCP orientation (x, y, z, w)."""
+        q = self._q
+        return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
 
     def pose(self) -> Pose:
         """The current TCP pose."""
@@ -112,6 +126,9 @@ class SimArm:
                     )
                 )
         self._path = [(wp.xyz.copy(), np.asarray(wp.orientation)) for wp in waypoints]
+        # _beyond[k]: path length from the k-th waypoint from the end to the last one.
+        lengths = [math.dist(a.position, b.position) for a, b in zip(waypoints, waypoints[1:])]
+        self._beyond = [sum(lengths[len(lengths) - k:]) for k in range(len(waypoints))]
         self._seg_start = (self._p.copy(), self._q.copy())
         self._speed = speed
         self._stopping = False
@@ -162,11 +179,11 @@ class SimArm:
             self._status = MotionStatus(MotionState.SUCCEEDED)
 
     def _remaining(self) -> float:
-        total, prev = 0.0, self._p
-        for p, _ in self._path:
-            total += float(np.linalg.norm(p - prev))
-            prev = p
-        return total
+        """Path length left to the last waypoint, m."""
+        if not self._path:
+            return 0.0
+        first = self._path[0][0]
+        return math.dist(self._p, first) + self._beyond[len(self._path) - 1]
 
     def _advance(self, budget: float, dt: float) -> None:
         """Move ``budget`` metres along the path in ``dt``, turning the tool with the progress.
@@ -178,8 +195,8 @@ class SimArm:
         while self._path and budget >= 0.0:
             target_p, target_q = self._path[0]
             start_p, start_q = self._seg_start
-            seg = float(np.linalg.norm(target_p - start_p))
-            dist = float(np.linalg.norm(target_p - self._p))
+            seg = math.dist(target_p, start_p)
+            dist = math.dist(target_p, self._p)
             turn = _angle(self._q, target_q)
             if seg <= ARRIVAL_TOLERANCE_M:
                 # A pure rotation: turn at the angular limit.
@@ -200,7 +217,7 @@ class SimArm:
                 self._arrive()
                 continue
             self._p = self._p + (target_p - self._p) * (budget / dist)
-            progress = 1.0 - float(np.linalg.norm(target_p - self._p)) / seg
+            progress = 1.0 - math.dist(target_p, self._p) / seg
             self._q = slerp(start_q, target_q, progress)
             return
 

@@ -46,6 +46,8 @@ class CavsContact:
         self._f = np.asarray(curve.force_n(self._d), dtype=np.float64)
         self._h = self._d + self._f / wall_stiffness_n_per_mm
         self._k = wall_stiffness_n_per_mm
+        #: With a monotonic h there is one branch and a binary search finds it.
+        self.monotonic = bool(np.all(np.diff(self._h) > 0))
         self._i = 0
         self.d_mm = 0.0
         self.force_n = 0.0
@@ -57,13 +59,14 @@ class CavsContact:
             self._i, self.d_mm, self.force_n = 0, 0.0, 0.0
             return 0.0
         i = self._i
-        if penetration_mm >= h[i]:
+        if self.monotonic:
+            if penetration_mm >= h[-1]:
+                return self._bottomed(penetration_mm)
+            j = int(np.searchsorted(h, penetration_mm))
+        elif penetration_mm >= h[i]:
             ahead = h[i:] >= penetration_mm
-            if not ahead.any():  # bottomed out: the wall takes the rest
-                self._i = n - 1
-                self.d_mm = float(self._d[-1])
-                self.force_n = float(self._f[-1] + (penetration_mm - h[-1]) * self._k)
-                return self.d_mm
+            if not ahead.any():
+                return self._bottomed(penetration_mm)
             j = i + int(np.argmax(ahead))
         else:
             below = h[: i + 1] <= penetration_mm
@@ -74,4 +77,11 @@ class CavsContact:
         self._i = j - 1 if t < 1.0 else j
         self.d_mm = float(self._d[j - 1] + t * TABLE_STEP_MM)
         self.force_n = float(self._f[j - 1] + t * (self._f[j] - self._f[j - 1]))
+        return self.d_mm
+
+    def _bottomed(self, penetration_mm: float) -> float:
+        """The CAVS is solid past its last table entry: the wall takes the rest."""
+        self._i = self._h.size - 1
+        self.d_mm = float(self._d[-1])
+        self.force_n = float(self._f[-1] + (penetration_mm - self._h[-1]) * self._k)
         return self.d_mm

@@ -271,16 +271,26 @@ class TubeModel:
         if abs(now) <= capacity:
             return
         lo_bound = (self.a if self.sigma else 0.0) + MIN_PIECE_M
+        hi_bound = self.length - MIN_PIECE_M
+        if now > capacity and not self.hook_b_on:
+            # Free tail: EA (span - m) / m = capacity + drag has a closed form.
+            span = self._route_len - (self._anchor_len if self.sigma else 0.0)
+            m = span * ea / (ea + capacity + drag)
+            s_new = m + (self.a if self.sigma else 0.0)
+            if s_new >= hi_bound:
+                self.s_g = hi_bound
+                self.release(t, "the tube slipped out of the fingers toward hook A")
+            else:
+                self.s_g = s_new
+            return
         if now > capacity:
-            lo, hi = self.s_g, self.length - MIN_PIECE_M
+            lo, hi, target = self.s_g, hi_bound, capacity
             if net(hi) > capacity:
                 self.s_g = hi
                 self.release(t, "the tube slipped out of the fingers toward hook A")
                 return
-            target = capacity
         else:
-            lo, hi = lo_bound, self.s_g
-            target = -capacity
+            lo, hi, target = lo_bound, self.s_g, -capacity
             if net(lo) < target:
                 self.s_g = lo
                 return

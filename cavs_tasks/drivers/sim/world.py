@@ -109,6 +109,8 @@ class SimWorld:
         self._overloaded: set[Finger] = set()
         self.trace: list[TraceRow] | None = [] if trace else None
         self._dt = 1.0 / cfg.physics_rate_hz
+        self._d_grid = np.linspace(0.0, cfg.geometry.d_max_mm, 2001)
+        self._capacity_tables: dict[float, npt.NDArray[np.float64]] = {}
         self._origin = np.asarray(scene.origin, dtype=np.float64)
 
     @property
@@ -154,11 +156,11 @@ class SimWorld:
     # -- physics ------------------------------------------------------------------
 
     def _contact(self, t: float) -> None:
-        pose = self.arm.pose()
-        rot = _rotation(pose.orientation)
+        position = self.arm.position
+        rot = _rotation(self.arm.quaternion)
         x_t, y_t, z_t = rot[:, 0], rot[:, 1], rot[:, 2]
-        tcp_xy = pose.xyz[:2] - self._origin[:2]
-        z = float(pose.xyz[2] - self._origin[2])
+        tcp_xy = position[:2] - self._origin[:2]
+        z = float(position[2] - self._origin[2])
         tube = self.tube
         ph = self.config.tube
         y_plane = y_t[:2] / max(float(np.hypot(*y_t[:2])), 1e-9)
@@ -209,12 +211,22 @@ class SimWorld:
             )
 
     def _capacity(self, angle_rad: float) -> float:
-        """Two-finger friction capacity against a pull at ``angle_rad`` to the CAVS axis, N."""
-        cfg = self.config
-        return sum(
-            friction_capacity(self.contacts[f].d_mm, angle_rad, cfg.friction, cfg.force_curve)
-            for f in FINGERS
-        )
+        """Two-finger friction capacity against a pull at ``angle_rad`` to the CAVS axis, N.
+
+        eq. (1) via :func:`~cavs_tasks.model.mechanics.friction_capacity`,
+        tabulated over d once per pull angle (to 1 mrad; a top-down tool has
+        only two) and interpolated, which keeps the physics step cheap.
+        """
+        key = round(angle_rad, 3)
+        table = self._capacity_tables.get(key)
+        if table is None:
+            cfg = self.config
+            table = np.asarray(
+                friction_capacity(self._d_grid, key, cfg.friction, cfg.force_curve)
+            )
+            self._capacity_tables[key] = table
+        d = [self.contacts[f].d_mm for f in FINGERS]
+        return float(np.interp(d, self._d_grid, table).sum())
 
     def _record(self, t: float) -> None:
         assert self.trace is not None

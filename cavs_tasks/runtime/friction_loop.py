@@ -1,0 +1,210 @@
+"""The friction-mode loop of Sec. V-C: camera frame -> red area -> r_img -> finger step.
+
+Once per camera period the loop takes the newest frame of each fingertip
+camera (keep-last-1: frames it missed are skipped, never queued), measures its
+red area (:class:`~cavs_tasks.perception.RedAreaDetector`), divides by the
+finger's SC reference (eq. (11): r_img = w_img / w_SCimg), and lets
+:class:`~cavs_tasks.control.FrictionModeControl` step the finger toward the
+target mode the tree asked for.
+
+Safety: a frame older than ``stale_after_s`` (or none at all) stops stepping
+and holds the fingers where they are; the loop never opens a finger because
+data went stale, and it reports the fault so the runner can stop the arm.
+An r_img beyond the model's range (overload) also holds the fingers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from cavs_tasks.control import FrictionModeControl
+from cavs_tasks.drivers.base import FINGERS, Finger, FingerState, Robot
+from cavs_tasks.errors import CalibrationError, SafetyLimitError
+from cavs_tasks.model.geometry import R_MAX
+from cavs_tasks.model.modes import DEFAULT_THRESHOLDS, FrictionMode, ModeThresholds
+from cavs_tasks.perception.detector import RedAreaDetector
+
+__all__ = ["FrictionModeLoop", "LoopFault", "LoopSettings"]
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """Settings of the loop.
+
+    Args:
+        stale_after_s: A frame older than this is stale, s. Not in the paper:
+            0.2 s, six periods at 30 Hz, well inside the 0.5 s the ROS 2 fault
+            test allows for noticing a dead camera.
+        contact_fraction: Red area, as a fraction of the SC reference, below
+            which the CAVS is taken as not touching (d about 0, Fig. 7). Not in
+            the paper; 0.02 is r_img at d of about 0.1 mm, above sensor noise.
+    """
+
+    stale_after_s: float = 0.2
+    contact_fraction: float = 0.02
+
+
+@dataclass(frozen=True)
+class LoopFault:
+    """Why the loop stopped stepping: which finger and a sentence."""
+
+    finger: Finger
+    reason: str
+
+
+class FrictionModeLoop:
+    """Implements :class:`cavs_tasks.drivers.base.FrictionLoop` over any :class:`Robot`.
+
+    Args:
+        robot: The robot whose cameras are read and whose gripper is commanded.
+        control: Per-finger controllers and convergence.
+        references_px: SC reference red area per finger, px (the 100 % of
+            eq. (11)); None until calibrated (see :meth:`set_reference`).
+        detector: The red-area detector.
+        thresholds: Mode thresholds (for classifying r_img).
+        settings: Staleness and contact thresholds.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        control: FrictionModeControl,
+        references_px: dict[Finger, float] | None = None,
+        detector: RedAreaDetector | None = None,
+        thresholds: ModeThresholds = DEFAULT_THRESHOLDS,
+        settings: LoopSettings | None = None,
+    ) -> None:
+        self._robot = robot
+        self._control = control
+        self._detector = detector or RedAreaDetector()
+        self._thresholds = thresholds
+        self.settings = settings or LoopSettings()
+        self._reference: dict[Finger, float | None] = {f: None for f in FINGERS}
+        for f, area in (references_px or {}).items():
+            self.set_reference(f, area)
+        self._seq: dict[Finger, int] = {f: -1 for f in FINGERS}
+        self._area: dict[Finger, tuple[float, float]] = {f: (math.nan, math.nan) for f in FINGERS}
+        self._state: dict[Finger, FingerState] = {
+            f: FingerState(math.nan, FrictionMode.LC, None, False, False, math.nan, math.inf)
+            for f in FINGERS
+        }
+        self.fault: LoopFault | None = None
+        self._started: float | None = None
+        self.frames_used = 0
+        self.frames_skipped = 0
+
+    # -- FrictionLoop protocol ----------------------------------------------------
+
+    def set_target(self, mode: FrictionMode, fingers: Sequence[Finger] = FINGERS) -> None:
+        """Drive ``fingers`` to ``mode``; resets their convergence."""
+        positions = self._robot.gripper.positions()
+        for f in fingers:
+            self._control.sync_position(f.value, positions[f] * 1000.0)
+        self._control.set_target(mode, [f.value for f in fingers])
+        for f in fingers:
+            s = self._state[f]
+            self._state[f] = FingerState(
+                s.r_img, s.mode, mode, False, s.contact, s.stamp, s.frame_age, s.saturated
+            )
+
+    def state(self, finger: Finger) -> FingerState:
+        """The latest state of ``finger``."""
+        return self._state[finger]
+
+    def hold(self) -> None:
+        """Stop stepping and hold both fingers where they are. Never opens."""
+        self._control.clear_target()
+        self._robot.gripper.hold()
+        for f in FINGERS:
+            s = self._state[f]
+            self._state[f] = FingerState(
+                s.r_img, s.mode, None, False, s.contact, s.stamp, s.frame_age, s.saturated
+            )
+
+    def red_area(self, finger: Finger) -> tuple[float, float]:
+        """The latest raw red area and its frame stamp: (px, s)."""
+        return self._area[finger]
+
+    def set_reference(self, finger: Finger, sc_area_px: float) -> None:
+        """Record ``finger``'s SC reference red area, px.
+
+        Raises:
+            CalibrationError: If the area is not a positive finite number.
+        """
+        if isinstance(sc_area_px, bool) or not (
+            isinstance(sc_area_px, (int, float)) and math.isfinite(sc_area_px) and sc_area_px > 0
+        ):
+            raise CalibrationError(
+                f"reference.{finger.value}", "a positive finite red area in px", sc_area_px
+            )
+        self._reference[finger] = float(sc_area_px)
+
+    # -- the loop -------------------------------------------------------------------
+
+    def step(self) -> None:
+        """Process the newest frame of each camera, once per camera period."""
+        now = self._robot.clock.now()
+        if self._started is None:
+            self._started = now
+        cameras = self._robot.cameras
+        commands: dict[Finger, float] = {}
+        for f in FINGERS:
+            frame = cameras.latest(f)
+            # Before the first frame, age counts from the loop's first step.
+            age = now - (self._started if frame is None else frame.stamp)
+            if age > self.settings.stale_after_s:
+                what = "no frame yet" if frame is None else f"newest frame {age:.2f} s old"
+                self._stop(f, f"{f.value} camera stale: {what}")
+                continue
+            if frame is None or frame.seq == self._seq[f]:
+                continue
+            skipped = frame.seq - self._seq[f] - 1 if self._seq[f] >= 0 else 0
+            self.frames_skipped += max(0, skipped)
+            self._seq[f] = frame.seq
+            self.frames_used += 1
+            area = self._detector.red_area(frame.image)
+            self._area[f] = (area, frame.stamp)
+            ref = self._reference[f]
+            if ref is None:
+                continue
+            r = area / ref
+            contact = r >= self.settings.contact_fraction
+            if r > R_MAX:
+                self._stop(f, f"{f.value} r_img {r:.2f} beyond {R_MAX} (overload)")
+                self._set_state(f, r, contact, frame.stamp, age, False, False)
+                continue
+            if self.fault is not None:
+                self._set_state(f, r, contact, frame.stamp, age, False, False)
+                continue
+            cmd = self._control.update(f.value, r)
+            if cmd.delta_mm != 0.0:
+                commands[f] = cmd.position_m
+            self._set_state(f, r, contact, frame.stamp, age, cmd.converged, cmd.saturated)
+        if commands:
+            try:
+                self._robot.gripper.command_positions(commands)
+            except SafetyLimitError as exc:
+                self._stop(next(iter(commands)), f"finger command refused: {exc}")
+
+    def _set_state(
+        self, f: Finger, r: float, contact: bool, stamp: float, age: float,
+        converged: bool, saturated: bool,
+    ) -> None:
+        self._state[f] = FingerState(
+            r_img=r,
+            mode=self._thresholds.classify(r),
+            target=self._control.target(f.value),
+            converged=converged,
+            contact=contact,
+            stamp=stamp,
+            frame_age=age,
+            saturated=saturated,
+        )
+
+    def _stop(self, finger: Finger, reason: str) -> None:
+        """Hold the fingers and record the first fault."""
+        if self.fault is None:
+            self.fault = LoopFault(finger, reason)
+            self.hold()
