@@ -273,7 +273,8 @@ class CavsBehaviour(BehaviourWithPorts):
         """Every input port's validated value (None for an optional port with no value).
 
         Raises:
-            ConfigError: If a value read from the blackboard is invalid.
+            ConfigError: If a required port has no value, or a value (e.g. one
+                read from the blackboard) is invalid.
         """
         values: dict[str, Any] = {}
         for port, info in self.INPUT_PORTS.items():
@@ -288,6 +289,13 @@ class CavsBehaviour(BehaviourWithPorts):
                     raw = None
             elif info.has_default:
                 raw = info.default_value
+            if raw is None and info.required:
+                raise ConfigError(
+                    f"{self.name}.{port}",
+                    "a value (the port is required and has none)",
+                    None,
+                    show_got=False,
+                )
             values[port] = None if raw is None else self.check(port, raw)
         return values
 

@@ -86,6 +86,7 @@ def make_robot(
     finger_limits: Mapping[Finger, FingerLimits] | None = None,
     finger_slew: float | None = None,
     confirm_after: int | None = 1,
+    contact_m: float | Mapping[Finger, float] = NOMINAL_CONTACT_M,
     clock: ManualClock | None = None,
 ) -> FakeRobot:
     """A fake robot on one manual clock.
@@ -100,13 +101,14 @@ def make_robot(
         finger_limits: Finger travel, m.
         finger_slew: Finger speed, m per step (None: instant).
         confirm_after: Steps until the fake operator confirms (None: never by itself).
+        contact_m: Where the default loop's red area starts (the tube's surface), m.
         clock: The clock (default a new ManualClock at 0 s).
     """
     clock = clock or ManualClock()
     arm = FakeArm(start, workspace, motion)
     gripper = FakeGripper(finger_positions, finger_limits, finger_slew)
     cameras = FakeCameras()
-    loop = friction or ScriptedFrictionLoop(area_px=pressed_area_model(gripper))
+    loop = friction or ScriptedFrictionLoop(area_px=pressed_area_model(gripper, contact_m))
     operator = FakeOperator(confirm_after)
     for fake in (gripper, cameras, loop, arm, operator):
         clock.on_advance(fake.step)

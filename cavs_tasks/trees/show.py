@@ -67,4 +67,4 @@ def show_tree(task: str, planner: Planner | None = None, *, manual: bool = False
     return f"{unicode_tree(root, show_status=False)}\n{graph.to_string()}"
 
 
-_STARS = re.compile(r"\*+(?=\"|\\n|$)")
+_STARS = re.compile(r"\*+(?=\"|\\n|\n|$)")
