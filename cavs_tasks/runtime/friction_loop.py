@@ -189,8 +189,14 @@ class FrictionModeLoop:
                 self._stop(next(iter(commands)), f"finger command refused: {exc}")
 
     def _set_state(
-        self, f: Finger, r: float, contact: bool, stamp: float, age: float,
-        converged: bool, saturated: bool,
+        self,
+        f: Finger,
+        r: float,
+        contact: bool,
+        stamp: float,
+        age: float,
+        converged: bool,
+        saturated: bool,
     ) -> None:
         self._state[f] = FingerState(
             r_img=r,

@@ -25,7 +25,8 @@ def plot_r_img(rows: Sequence[TickRow], path: Path) -> None:
     t = [row.t for row in rows]
     fig, ax = plt.subplots(figsize=(10, 4.2), dpi=110)
     # Shade each step.
-    start, colour_of = 0, {}
+    start = 0
+    colour_of: dict[str, str] = {}
     for i in range(1, len(rows) + 1):
         if i == len(rows) or rows[i].step != rows[start].step:
             name = rows[start].step
@@ -34,14 +35,19 @@ def plot_r_img(rows: Sequence[TickRow], path: Path) -> None:
             ax.axvspan(t0, t1, color=colour, lw=0)
             ax.text((t0 + t1) / 2, 131, name, ha="center", va="bottom", fontsize=7, rotation=0)
             start = i
-    for finger, style in (("left", "-"), ("right", "--")):
+    target = [{"LC": 40.0, "SC": 100.0}.get(row.fingers["left"][2], math.nan) for row in rows]
+    ax.plot(
+        t,
+        target,
+        color="black",
+        lw=2.2,
+        alpha=0.35,
+        drawstyle="steps-post",
+        label="desired (LC 40 %, SC 100 %)",
+    )
+    for finger, style, colour in (("left", "-", "tab:red"), ("right", "--", "tab:blue")):
         r = [row.fingers[finger][0] * 100 for row in rows]
-        ax.plot(t, [math.nan if math.isnan(v) else v for v in r], style, lw=1.0,
-                label=f"r_img {finger}")
-    target = [
-        {"LC": 40.0, "SC": 100.0}.get(row.fingers["left"][2], math.nan) for row in rows
-    ]
-    ax.plot(t, target, color="black", lw=1.6, drawstyle="steps-post", label="desired (LC 40 %, SC 100 %)")
+        ax.plot(t, r, style, lw=1.0, color=colour, label=f"r_img {finger}", zorder=3)
     ax.axhline(44, color="red", lw=0.8, ls=":", label="LC/SC boundary 44 %")
     ax.set_ylim(0, 140)
     ax.set_xlabel("time [s]")

@@ -29,9 +29,18 @@ from cavs_tasks.drivers.base import FINGERS, FrictionLoop, Gripper
 __all__ = ["Recorder", "TickRow", "active_step"]
 
 TRACE_FIELDS = (
-    "t", "tick", "step", "root_status",
-    "r_img_left", "mode_left", "target_left", "finger_left_m",
-    "r_img_right", "mode_right", "target_right", "finger_right_m",
+    "t",
+    "tick",
+    "step",
+    "root_status",
+    "r_img_left",
+    "mode_left",
+    "target_left",
+    "finger_left_m",
+    "r_img_right",
+    "mode_right",
+    "target_right",
+    "finger_right_m",
 )
 
 
@@ -54,8 +63,11 @@ class TickRow:
     fingers: dict[str, tuple[float, str, str, float]]
 
     def as_dict(self) -> dict[str, Any]:
+        """The row as CSV fields (see ``TRACE_FIELDS``)."""
         row: dict[str, Any] = {
-            "t": f"{self.t:.4f}", "tick": self.tick, "step": self.step,
+            "t": f"{self.t:.4f}",
+            "tick": self.tick,
+            "step": self.step,
             "root_status": self.root_status,
         }
         for name, (r, mode, target, pos) in self.fingers.items():
@@ -85,16 +97,19 @@ class Recorder:
         """Record the state after tick number ``tick`` at time ``t``, s."""
         for node in root.iterate():
             status = node.status.value
-            prev = self._last.get(node.id)
+            prev = self._last.get(node.id, "INVALID")
             if prev != status:
-                self.transitions.append((t, str(node.name), prev or "INVALID", status))
+                self.transitions.append((t, str(node.name), prev, status))
                 self._last[node.id] = status
         positions = self.gripper.positions()
         fingers: dict[str, tuple[float, str, str, float]] = {}
         for f in FINGERS:
             s = self.friction.state(f)
             fingers[f.value] = (
-                s.r_img, s.mode.value, s.target.value if s.target else "", positions[f]
+                s.r_img,
+                s.mode.value,
+                s.target.value if s.target else "",
+                positions[f],
             )
         self.rows.append(TickRow(t, tick, active_step(root), root.status.value, fingers))
 

@@ -147,7 +147,9 @@ class Runner:
     def setup(self) -> None:
         """Hand the drivers to every behaviour (py_trees' ``setup(**kwargs)``)."""
         kwargs: dict[str, Any] = {
-            "robot": self.backend.robot, "friction": self.loop, "planner": self.planner,
+            "robot": self.backend.robot,
+            "friction": self.loop,
+            "planner": self.planner,
         }
         if self.operator is not None:
             kwargs["operator"] = self.operator

@@ -59,15 +59,18 @@ def friction_loop_for(
 ) -> FrictionModeLoop:
     """The friction-mode loop over ``robot`` with the named controller."""
     limits = robot.gripper.limits
-    travel = {f.value: FingerTravel(limits[f].min_m * 1000, limits[f].max_m * 1000) for f in FINGERS}
+    travel = {
+        f.value: FingerTravel(limits[f].min_m * 1000, limits[f].max_m * 1000) for f in FINGERS
+    }
     positions = robot.gripper.positions()
     control = FrictionModeControl(
         make_controller(controller, geometry),
         travel,
         {f.value: positions[f] * 1000 for f in FINGERS},
     )
-    return FrictionModeLoop(robot, control, dict(references_px or {}), RedAreaDetector(),
-                            settings=settings)
+    return FrictionModeLoop(
+        robot, control, dict(references_px or {}), RedAreaDetector(), settings=settings
+    )
 
 
 def sim_calibration(world: SimWorld, detector: RedAreaDetector) -> dict[Finger, float]:
@@ -117,9 +120,15 @@ def sim_runner(
     planner = Planner(scene)
     base = config or SimConfig()
     cfg = SimConfig(
-        seed=seed, physics_rate_hz=base.physics_rate_hz, tube=base.tube, arm=base.arm,
-        gripper=base.gripper, camera=base.camera, geometry=base.geometry,
-        force_curve=base.force_curve, friction=base.friction,
+        seed=seed,
+        physics_rate_hz=base.physics_rate_hz,
+        tube=base.tube,
+        arm=base.arm,
+        gripper=base.gripper,
+        camera=base.camera,
+        geometry=base.geometry,
+        force_curve=base.force_curve,
+        friction=base.friction,
     )
     world = SimWorld(scene, cfg)
     if tree is not None:
@@ -129,8 +138,9 @@ def sim_runner(
     else:
         root = build_task(task, planner, manual=manual)
     detector = RedAreaDetector()
-    loop = friction_loop_for(world.robot, controller, cfg.geometry,
-                             sim_calibration(world, detector))
+    loop = friction_loop_for(
+        world.robot, controller, cfg.geometry, sim_calibration(world, detector)
+    )
     recorder = Recorder(loop, world.gripper) if record else None
     runner = Runner(root, SimBackend(world), loop, planner, operator, settings, recorder, on_tick)
     runner.setup()

@@ -1,5 +1,6 @@
-"""The simulated backend: a UR5-like arm, the two-finger sensible-CAVS gripper and the tube plate."""
+"""The simulated backend: a UR5-like arm, the two-finger sensible-CAVS gripper, the tube plate."""
 
+from cavs_tasks.drivers.sim.backend import SimBackend
 from cavs_tasks.drivers.sim.config import (
     ArmLimits,
     CameraFault,
@@ -8,7 +9,6 @@ from cavs_tasks.drivers.sim.config import (
     SimConfig,
     TubePhysics,
 )
-from cavs_tasks.drivers.sim.backend import SimBackend
 from cavs_tasks.drivers.sim.referee import Verdict, judge
 from cavs_tasks.drivers.sim.world import SimClock, SimWorld, TraceRow
 

@@ -9,6 +9,7 @@ angular-speed limit where a segment is a pure rotation.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Sequence
 
@@ -127,8 +128,8 @@ class SimArm:
                 )
         self._path = [(wp.xyz.copy(), np.asarray(wp.orientation)) for wp in waypoints]
         # _beyond[k]: path length from the k-th waypoint from the end to the last one.
-        lengths = [math.dist(a.position, b.position) for a, b in zip(waypoints, waypoints[1:])]
-        self._beyond = [sum(lengths[len(lengths) - k:]) for k in range(len(waypoints))]
+        lengths = [math.dist(a.position, b.position) for a, b in itertools.pairwise(waypoints)]
+        self._beyond = [sum(lengths[len(lengths) - k :]) for k in range(len(waypoints))]
         self._seg_start = (self._p.copy(), self._q.copy())
         self._speed = speed
         self._stopping = False

@@ -51,7 +51,7 @@ class SimGripper:
         return dict(self._target)
 
     def command_positions(self, targets: Mapping[Finger, float]) -> None:
-        """Command absolute finger positions, m; refuses the whole command if one is out of travel."""
+        """Command finger positions, m; refuses the whole command if one is out of travel."""
         for finger, value in targets.items():
             lim = self._limits[Finger(finger)]
             if not (

@@ -119,6 +119,11 @@ class TubeModel:
     # -- where the tube is -------------------------------------------------------
 
     @property
+    def end_direction(self) -> tuple[float, float]:
+        """Unit direction of the tube where it passes the fingers, toward hook B (plate frame)."""
+        return (float(self._end_dir[0]), float(self._end_dir[1]))
+
+    @property
     def lying_z(self) -> float:
         """Height of the tube's centre line where it lies on the plate, m."""
         return self.scene.heights.tube
@@ -189,7 +194,8 @@ class TubeModel:
                 TubeEvent(
                     t,
                     "hook_a_off",
-                    f"hook A pulled off pin A ({self.tension_anchor:.2f} N > {ph.hook_hold_n:.2f} N)",
+                    f"hook A pulled off pin A ({self.tension_anchor:.2f} N > "
+                    f"{ph.hook_hold_n:.2f} N)",
                 )
             )
             self.sigma, self.theta = 0, 0.0

@@ -199,14 +199,15 @@ class SimWorld:
             tube.release(t, f"{' and '.join(lost)} finger lost contact")
         if tube.held:
             grip_xy = tcp_xy + lateral * y_plane
-            pull = np.array([*tube._end_dir, 0.0])
+            ux, uy = tube.end_direction
+            along = abs(ux * float(z_t[0]) + uy * float(z_t[1]))
             tube.step_held(
                 t,
                 grip_xy,
                 z,
                 GripLoad(
-                    in_plane_n=self._capacity(float(np.arccos(min(1.0, abs(pull @ z_t))))),
-                    vertical_n=self._capacity(float(np.arccos(min(1.0, abs(z_t[2]))))),
+                    in_plane_n=self._capacity(math.acos(min(1.0, along))),
+                    vertical_n=self._capacity(math.acos(min(1.0, abs(float(z_t[2]))))),
                 ),
             )
 
@@ -221,9 +222,7 @@ class SimWorld:
         table = self._capacity_tables.get(key)
         if table is None:
             cfg = self.config
-            table = np.asarray(
-                friction_capacity(self._d_grid, key, cfg.friction, cfg.force_curve)
-            )
+            table = np.asarray(friction_capacity(self._d_grid, key, cfg.friction, cfg.force_curve))
             self._capacity_tables[key] = table
         d = [self.contacts[f].d_mm for f in FINGERS]
         return float(np.interp(d, self._d_grid, table).sum())
