@@ -1,0 +1,410 @@
+"""Synthetic fingertip camera frames of the red faces, from the camera model of Sec. IV-B.
+
+The camera looks along +y; x runs across the image. The red faces are D-C of
+the modelled half of the linkage and its mirror image in x
+(:meth:`CavsGeometry.pose`). The paper paints the faces uniformly along z, so
+the visible red area is proportional to the width w_img = f w_x / p_Dy of
+eq. (8). Two projections are offered:
+
+- ``Projection.PAPER`` (default) projects both ends of a face at the depth
+  p_Dy and renders each face as a vertical band over a fixed row range
+  (the full height by default). The rendered area is then exactly
+  proportional to eq. (10), and its ratio to the area at d_SC is eq. (11).
+- ``Projection.PINHOLE`` projects each end of a face at its own depth and
+  gives the face a finite height along z, ``face_half_height_mm``, whose row
+  extent is projected at the depth of the face under each column. With
+  Table I, C lies on the optical axis (p_Cx0 = 0) and D is projected at p_Dy,
+  so the column extent is the same as eq. (8); only the row extent differs.
+  The nearer C (with depth p_Cy > p_Dy) shrinks less and less than D as d
+  grows, so the area ratio departs from eq. (11): with the defaults r at
+  d = 0.5 mm is about 16 % higher than eq. (11) and at 3.9 mm about 3 %
+  lower, relative (``tests/perception/test_render_frames.py`` measures it).
+
+Edge columns (and, in pinhole mode, edge rows) get fractional coverage: a
+pixel u covers [u, u + 1) and is blended in proportion to the covered part,
+so :meth:`FingertipRenderer.true_red_area` is the exact area in px.
+
+Speed (the simulator renders two frames per 30 Hz tick): the background and
+the fully red image are prepared once per renderer (illumination included),
+a frame copies the background, pastes the red columns by slicing, blends the
+few edge columns, and adds noise taken at a random offset from a bank of
+Gaussian noise drawn once, with two saturating OpenCV operations (exact
+clipping to [0, 255]). Consecutive frames therefore share noise values at
+shifted positions; each pixel's noise is still N(0, sigma) (rounded to
+integer DN).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import StrEnum
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from cavs_tasks.errors import ConfigError
+from cavs_tasks.model.geometry import CavsGeometry
+from cavs_tasks.perception.image import BgrImage
+
+__all__ = ["FingertipRenderer", "Projection", "RenderConfig"]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Default focal length as a fraction of the image width. Not in the paper
+#: (f cancels in eq. (11)): with 0.36 W the two faces span 50 % of the width
+#: at d_SC (f w_x / p_Dy = 0.696 f per face) and 80 % at d_max = 5 mm, so
+#: they fill a good part of the image without leaving it.
+FOCAL_PER_WIDTH = 0.36
+
+
+class Projection(StrEnum):
+    """How the red faces are projected onto the image."""
+
+    PAPER = "paper"
+    """Both ends of a face at depth p_Dy, full-height bands: exactly eq. (8)-(11)."""
+    PINHOLE = "pinhole"
+    """Each point at its own depth, faces of finite height along z."""
+
+
+@dataclass(frozen=True)
+class RenderConfig:
+    """Camera, scene and image-formation settings for synthetic fingertip frames.
+
+    Colours are BGR in DN at unit gain. None of these numbers is in the paper;
+    each is an assumption chosen to look like the inside of a sensible CAVS.
+
+    Args:
+        width_px: Image width, px (default 320, a small embedded camera).
+        height_px: Image height, px (default 240).
+        fx_px: Focal length, px. None means ``FOCAL_PER_WIDTH * width_px``.
+        cx_px: Column of the optical axis in edge coordinates, px. None means
+            the image centre, ``width_px / 2``.
+        projection: ``Projection.PAPER`` or ``Projection.PINHOLE``.
+        band_rows: Paper projection: the rows the faces span, as fractions
+            (top, bottom) of the height, rounded to whole rows. Default: the
+            full height, as the paper's "painted uniformly along z".
+        face_half_height_mm: Pinhole projection only: half the height of a red
+            face along z, mm, projected at the face's depth under each column.
+            None (default) lets the faces span ``band_rows``, as the paper
+            assumes. 2.0 keeps the nearest end (p_Dy = 2.4 mm at d = 5 mm)
+            inside a 4:3 image with the default focal length.
+        background_bgr: The non-red inside of the CAVS: pale blue-grey,
+            for the cotton cloth (light blue in Fig. 1) behind clear silicone.
+        red_bgr: The red paint on the silicone faces (Fig. 5).
+        highlight_bgr: Peak colour of a specular highlight (near white).
+        noise_sigma_dn: Standard deviation of additive Gaussian sensor noise,
+            DN. 4 DN is typical of a small CMOS camera in moderate light.
+        gain: Global illumination gain multiplying every colour.
+        gradient: Relative change of the gain across the width and across the
+            height: the gain at normalised position (s, t) in [0, 1]^2 is
+            ``gain * (1 + gx (s - 0.5) + gy (t - 0.5))``.
+        highlights: Number of specular highlights per frame, placed uniformly
+            over the image (so on the red faces and off them).
+        highlight_sigma_px: Gaussian radius of a highlight, px.
+        highlight_peak: Blend weight of the highlight colour at its centre.
+        noise_bank_frames: Frames' worth of noise drawn once per renderer.
+        seed: Seed of the renderer's numpy Generator.
+
+    Raises:
+        ConfigError: Naming the field, for any value out of range.
+    """
+
+    width_px: int = 320
+    height_px: int = 240
+    fx_px: float | None = None
+    cx_px: float | None = None
+    projection: Projection = Projection.PAPER
+    band_rows: tuple[float, float] = (0.0, 1.0)
+    face_half_height_mm: float | None = None
+    background_bgr: tuple[int, int, int] = (150, 135, 115)
+    red_bgr: tuple[int, int, int] = (50, 40, 185)
+    highlight_bgr: tuple[int, int, int] = (235, 240, 245)
+    noise_sigma_dn: float = 4.0
+    gain: float = 1.0
+    gradient: tuple[float, float] = (0.0, 0.0)
+    highlights: int = 0
+    highlight_sigma_px: float = 1.2
+    highlight_peak: float = 0.9
+    noise_bank_frames: int = 4
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("width_px", "height_px"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or not 8 <= value <= 8192:
+                raise ConfigError(f"render.{name}", "an integer in [8, 8192] px", value)
+        if self.fx_px is not None and not (math.isfinite(self.fx_px) and self.fx_px > 0):
+            raise ConfigError("render.fx_px", "a positive finite focal length in px", self.fx_px)
+        if self.cx_px is not None and not (0 <= self.cx_px <= self.width_px):
+            raise ConfigError("render.cx_px", f"a column in [0, {self.width_px}] px", self.cx_px)
+        try:
+            object.__setattr__(self, "projection", Projection(self.projection))
+        except ValueError:
+            raise ConfigError(
+                "render.projection", "'paper' or 'pinhole'", self.projection
+            ) from None
+        top, bottom = self.band_rows
+        if not 0.0 <= top < bottom <= 1.0:
+            raise ConfigError("render.band_rows", "fractions 0 <= top < bottom <= 1", (top, bottom))
+        for name in ("background_bgr", "red_bgr", "highlight_bgr"):
+            colour = getattr(self, name)
+            if len(colour) != 3 or not all(0 <= c <= 255 for c in colour):
+                raise ConfigError(f"render.{name}", "three values in [0, 255] DN (B, G, R)", colour)
+        half = self.face_half_height_mm
+        if half is not None and not (math.isfinite(half) and half > 0):
+            raise ConfigError("render.face_half_height_mm", "None or a positive length in mm", half)
+        positive = {"gain": self.gain, "highlight_sigma_px": self.highlight_sigma_px}
+        for name, value in positive.items():
+            if not (math.isfinite(value) and value > 0):
+                raise ConfigError(f"render.{name}", "a positive finite number", value)
+        if not (math.isfinite(self.noise_sigma_dn) and 0 <= self.noise_sigma_dn <= 64):
+            raise ConfigError(
+                "render.noise_sigma_dn", "a number in [0, 64] DN", self.noise_sigma_dn
+            )
+        if not all(math.isfinite(g) and abs(g) < 2 for g in self.gradient):
+            raise ConfigError("render.gradient", "two numbers in (-2, 2)", self.gradient)
+        if not 0 <= self.highlights <= 1000:
+            raise ConfigError("render.highlights", "an integer in [0, 1000]", self.highlights)
+        if not 0 <= self.highlight_peak <= 1:
+            raise ConfigError("render.highlight_peak", "a weight in [0, 1]", self.highlight_peak)
+        if not 1 <= self.noise_bank_frames <= 64:
+            raise ConfigError(
+                "render.noise_bank_frames", "an integer in [1, 64]", self.noise_bank_frames
+            )
+
+    @property
+    def focal_px(self) -> float:
+        """The focal length in use, px."""
+        return FOCAL_PER_WIDTH * self.width_px if self.fx_px is None else self.fx_px
+
+    @property
+    def centre_px(self) -> float:
+        """The column of the optical axis in use (edge coordinates), px."""
+        return self.width_px / 2 if self.cx_px is None else self.cx_px
+
+
+class FingertipRenderer:
+    """Renders fingertip frames of one sensible CAVS for a deformation d.
+
+    Args:
+        config: Image settings.
+        geometry: The linkage and eq. (9) reading (Table I by default).
+        rng: Random generator for noise and highlights; None seeds a new one
+            from ``config.seed``. The same seed and the same sequence of calls
+            give the same frames.
+    """
+
+    def __init__(
+        self,
+        config: RenderConfig | None = None,
+        geometry: CavsGeometry | None = None,
+        rng: np.random.Generator | None = None,
+    ) -> None:
+        self.config = config or RenderConfig()
+        self.geometry = geometry or CavsGeometry()
+        self._rng = rng if rng is not None else np.random.default_rng(self.config.seed)
+        cfg = self.config
+        h, w = cfg.height_px, cfg.width_px
+        s = (np.arange(w) + 0.5) / w - 0.5
+        t = (np.arange(h) + 0.5) / h - 0.5
+        gx, gy = cfg.gradient
+        gain = cfg.gain * (1.0 + gx * s[None, :] + gy * t[:, None])
+        if np.any(gain <= 0):
+            raise ConfigError("render.gradient", "a gain that stays positive", cfg.gradient)
+        self._gain = gain[:, :, None]
+        self._bg_f = self._lit(cfg.background_bgr)
+        self._red_f = self._lit(cfg.red_bgr)
+        self._bg = _to_u8(self._bg_f)
+        self._red = _to_u8(self._red_f)
+        self._hl = np.asarray(cfg.highlight_bgr, dtype=np.float64)
+        k = math.ceil(3 * cfg.highlight_sigma_px)
+        r2 = np.arange(-k, k + 1, dtype=np.float64) ** 2
+        self._hl_kernel = (
+            cfg.highlight_peak
+            * np.exp(-(r2[None, :] + r2[:, None]) / (2 * cfg.highlight_sigma_px**2))[:, :, None]
+        )
+        self._rows = (round(cfg.band_rows[0] * h), round(cfg.band_rows[1] * h))
+        self._noise = self._noise_bank()
+        self._w_sc_px = self.geometry.w_img(self.geometry.d_sc_mm, cfg.focal_px)
+
+    def _lit(self, bgr: tuple[int, int, int]) -> FloatArray:
+        """A colour under the configured illumination, H x W x 3, unclipped DN."""
+        out: FloatArray = self._gain * np.asarray(bgr, dtype=np.float64)
+        return out
+
+    def _noise_bank(self) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint8]] | None:
+        """Positive and negative parts of a bank of rounded Gaussian noise, DN."""
+        cfg = self.config
+        if cfg.noise_sigma_dn == 0:
+            return None
+        n = cfg.height_px * cfg.width_px * 3 * (cfg.noise_bank_frames + 1)
+        noise = np.rint(self._rng.normal(0.0, cfg.noise_sigma_dn, n))
+        noise = np.clip(noise, -255, 255)
+        pos = np.maximum(noise, 0).astype(np.uint8)
+        neg = np.maximum(-noise, 0).astype(np.uint8)
+        return pos, neg
+
+    # -- geometry -----------------------------------------------------------
+
+    def face_columns(self, d_mm: float) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Column extents of the modelled face and its mirror image, px (edge coordinates).
+
+        Paper projection: D and C both at depth p_Dy, eq. (8), so each face is
+        w_img = r_img(d) w_SCimg wide, eq. (11). When C lies on the optical
+        axis (p_Cx0 = 0, Table I) this is evaluated from the model's r_img
+        table (fast); otherwise, and in pinhole projection (each point at its
+        own depth), from the exact pose (a root solve, about 1 ms). Each
+        extent is (left, right), unclipped.
+        """
+        f, cx = self.config.focal_px, self.config.centre_px
+        if self.config.projection is Projection.PAPER and abs(self.geometry.p_cx0_mm) < 1e-9:
+            half = self.geometry.r_img(d_mm) * self._w_sc_px
+            return (cx - half, cx), (cx, cx + half)
+        pose = self.geometry.pose(d_mm)
+        (dx, dy), (px_c, py_c) = pose.p_d, pose.p_c
+        if self.config.projection is Projection.PAPER:
+            depth_d = depth_c = self.geometry.p_dy_mm(d_mm)
+        else:
+            depth_d, depth_c = dy, py_c
+        u_d, u_c = f * dx / depth_d, f * px_c / depth_c
+        left = (cx + min(u_d, u_c), cx + max(u_d, u_c))
+        right = (cx - max(u_d, u_c), cx - min(u_d, u_c))
+        return left, right
+
+    def _column_cover(self, d_mm: float) -> FloatArray:
+        """Fraction of each column covered by the union of the red faces, (W,)."""
+        w = self.config.width_px
+        edges = np.arange(w + 1, dtype=np.float64)
+        cover = np.zeros(w)
+        for lo, hi in _merge(self.face_columns(d_mm)):
+            cover += np.clip(np.minimum(hi, edges[1:]) - np.maximum(lo, edges[:-1]), 0.0, 1.0)
+        return cover
+
+    def _pinhole_cover(self, d_mm: float, half_height_mm: float) -> FloatArray:
+        """Fraction of each pixel covered by faces of finite height (pinhole), (H, W)."""
+        cfg = self.config
+        h, w = cfg.height_px, cfg.width_px
+        f, cx, cy = cfg.focal_px, cfg.centre_px, h / 2
+        pose = self.geometry.pose(d_mm)
+        edges = np.arange(w + 1, dtype=np.float64)
+        ray = (np.arange(w) + 0.5 - cx) / f  # x / y of each column's centre ray
+        rows = np.arange(h, dtype=np.float64)[:, None]
+        cover = np.zeros((h, w))
+        for sign, (lo, hi) in zip((1.0, -1.0), self.face_columns(d_mm), strict=True):
+            cols = np.clip(np.minimum(hi, edges[1:]) - np.maximum(lo, edges[:-1]), 0.0, 1.0)
+            used = np.nonzero(cols > 0)[0]
+            if used.size == 0:
+                continue
+            (dx, dy), (px_c, py_c) = pose.p_d, pose.p_c
+            dx, px_c = sign * dx, sign * px_c
+            # Depth where each column's ray meets the face D-C (clamped to the segment).
+            t = ray[used]
+            s = np.clip((t * dy - dx) / ((px_c - dx) - t * (py_c - dy)), 0.0, 1.0)
+            depth = dy + s * (py_c - dy)
+            half = f * half_height_mm / depth
+            top, bottom = cy - half, cy + half
+            rowcov = np.clip(np.minimum(bottom, rows + 1) - np.maximum(top, rows), 0.0, 1.0)
+            cover[:, used] += rowcov * cols[used]
+        np.minimum(cover, 1.0, out=cover)
+        return cover
+
+    def true_red_area(self, d_mm: float) -> float:
+        """The exact red area inside the image for a deformation, px.
+
+        Highlights lie on the surface and do not change it, so they are not
+        subtracted.
+        """
+        half_height = self.config.face_half_height_mm
+        if self.config.projection is Projection.PINHOLE and half_height is not None:
+            return float(self._pinhole_cover(d_mm, half_height).sum())
+        r0, r1 = self._rows
+        return float(self._column_cover(d_mm).sum() * (r1 - r0))
+
+    # -- frames -------------------------------------------------------------
+
+    def render(self, d_mm: float) -> BgrImage:
+        """A noisy BGR frame of the fingertip at deformation ``d_mm``.
+
+        Args:
+            d_mm: Deformation in mm, in [0, d_max_mm] of the geometry.
+
+        Returns:
+            A new H x W x 3 uint8 BGR image.
+
+        Raises:
+            ModelInputError: If d_mm is outside the modelled range.
+        """
+        half_height = self.config.face_half_height_mm
+        if self.config.projection is Projection.PINHOLE and half_height is not None:
+            cover = self._pinhole_cover(d_mm, half_height)[:, :, None]
+            frame = _to_u8(self._bg_f + cover * (self._red_f - self._bg_f))
+        else:
+            frame = self._bg.copy()
+            self._paste_bands(frame, d_mm)
+        self._add_highlights(frame)
+        if self._noise is not None:
+            pos, neg = self._noise
+            n = frame.size
+            k = int(self._rng.integers(0, pos.size - n + 1))
+            shape = frame.shape
+            cv2.add(frame, pos[k : k + n].reshape(shape), dst=frame)
+            cv2.subtract(frame, neg[k : k + n].reshape(shape), dst=frame)
+        return frame
+
+    def _paste_bands(self, frame: BgrImage, d_mm: float) -> None:
+        """Paint the red columns into ``frame`` in place, blending the edge columns."""
+        r0, r1 = self._rows
+        w = self.config.width_px
+        for lo, hi in _merge(self.face_columns(d_mm)):
+            lo, hi = max(lo, 0.0), min(hi, float(w))
+            if hi <= lo:
+                continue
+            first, last = math.ceil(lo), math.floor(hi)
+            if first < last:
+                frame[r0:r1, first:last] = self._red[r0:r1, first:last]
+            for u in {math.floor(lo), last}:
+                if u >= w or (first <= u < last):
+                    continue
+                cover = min(hi, u + 1.0) - max(lo, float(u))
+                if cover <= 0:
+                    continue
+                bg = self._bg_f[r0:r1, u]
+                frame[r0:r1, u] = _to_u8(bg + cover * (self._red_f[r0:r1, u] - bg))
+
+    def _add_highlights(self, frame: BgrImage) -> None:
+        """Blend small Gaussian specular highlights into ``frame`` in place.
+
+        Each highlight is centred on a random pixel and lit by the gain there.
+        """
+        cfg = self.config
+        if cfg.highlights == 0:
+            return
+        h, w = cfg.height_px, cfg.width_px
+        beta = self._hl_kernel
+        k = beta.shape[0] // 2
+        us = self._rng.integers(0, w, cfg.highlights)
+        vs = self._rng.integers(0, h, cfg.highlights)
+        for u, v in zip(us.tolist(), vs.tolist(), strict=True):
+            u0, u1, v0, v1 = max(u - k, 0), min(u + k + 1, w), max(v - k, 0), min(v + k + 1, h)
+            b = beta[v0 - v + k : v1 - v + k, u0 - u + k : u1 - u + k]
+            patch = frame[v0:v1, u0:u1]
+            lit = self._hl * self._gain[v, u]
+            patch[...] = _to_u8(patch + b * (lit - patch))
+
+
+def _merge(
+    intervals: tuple[tuple[float, float], tuple[float, float]],
+) -> list[tuple[float, float]]:
+    """Union of two closed intervals as a sorted list of disjoint intervals."""
+    (a0, a1), (b0, b1) = sorted(intervals)
+    if b0 <= a1:
+        return [(a0, max(a1, b1))]
+    return [(a0, a1), (b0, b1)]
+
+
+def _to_u8(values: FloatArray) -> BgrImage:
+    """Round and clip DN values to uint8."""
+    out: BgrImage = np.clip(np.rint(values), 0, 255).astype(np.uint8)
+    return out
