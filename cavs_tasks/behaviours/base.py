@@ -7,9 +7,10 @@ Every leaf of the library is a :class:`CavsBehaviour`, a py_trees
   :class:`~py_trees.ports.PortInformation`) and each has a :class:`PortCheck`
   in ``CHECKS`` that parses and validates a value, whether it comes from XML
   text, from Python or, through a ``{key}`` reference, from the blackboard.
-- A value given to the constructor in Python wins; otherwise the port is read
-  (once, in ``initialise``) through py_trees' ports, which the BT XML parser
-  wires with ``setup_ports``; otherwise the port's default applies.
+- A value given to the constructor in Python, or as a constant attribute in
+  BT XML, is checked once and kept; a ``{key}`` port is read (once, in
+  ``initialise``) from the blackboard through py_trees' ports, which the BT
+  XML parser wires with ``setup_ports``; otherwise the port's default applies.
 - ``__init__`` does no I/O. Drivers arrive through ``setup(**kwargs)``, the
   py_trees convention: ``robot`` (:class:`~cavs_tasks.drivers.base.Robot`),
   ``friction`` (:class:`~cavs_tasks.drivers.base.FrictionLoop`), ``planner``
@@ -32,7 +33,14 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from py_trees.common import Status
-from py_trees.ports import BehaviourWithPorts, NoDataAvailable, PortInformation
+from py_trees.ports import (
+    CONST_PREFIX,
+    BehaviourWithPorts,
+    NoDataAvailable,
+    PortInformation,
+    decode_const_value,
+)
+from py_trees.ports_utils import PortsLogger
 
 from cavs_tasks.drivers.base import FINGERS, Finger
 from cavs_tasks.errors import CavsError, ConfigError
@@ -243,9 +251,26 @@ class CavsBehaviour(BehaviourWithPorts):
             raise ConfigError(cls.__name__, f"one of its ports {sorted(cls.INPUT_PORTS)}", port)
         return cls.CHECKS[port](f"{cls.__name__}.{port}", value)
 
-    def setup_ports(self, *args: Any, **kwargs: Any) -> None:
-        """Wire the ports to blackboard keys (called by the py_trees XML parser)."""
-        super().setup_ports(*args, **kwargs)
+    def setup_ports(
+        self,
+        port_remappings: dict[str, str] | None = None,
+        subtree_namespace: str = "/",
+        logger: PortsLogger | None = None,
+    ) -> None:
+        """Wire the ports to blackboard keys (called by the py_trees XML parser).
+
+        A port given a constant in the XML keeps it as if given in Python, so
+        it is never looked up on the blackboard again (and survives a
+        ``Blackboard.clear()``); a ``{key}`` port is read from the blackboard
+        when the node starts.
+
+        Raises:
+            ConfigError: If a constant is not a valid value for its port.
+        """
+        super().setup_ports(port_remappings, subtree_namespace, logger)
+        for port, key in (port_remappings or {}).items():
+            if port in self.INPUT_PORTS and CONST_PREFIX in key:
+                self._given.setdefault(port, self.check(port, decode_const_value(key)))
         self._ports_ready = True
 
     def setup(self, **kwargs: Any) -> None:

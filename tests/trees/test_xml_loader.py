@@ -9,7 +9,7 @@ import dataclasses
 from pathlib import Path
 
 import pytest
-from py_trees.blackboard import Client
+from py_trees.blackboard import Blackboard, Client
 from py_trees.common import Access, Status
 from py_trees.trees import setup
 
@@ -302,3 +302,13 @@ def test_py_trees_parser_errors_become_tree_load_errors(monkeypatch: pytest.Monk
     err = load_error(doc(STEP))
     assert err.line == 1 and err.field == "<string>:1: py_trees"
     assert "ValueError: Duplicate node name found: Main.Go" in str(err)
+
+
+def test_constant_ports_do_not_depend_on_the_blackboard_after_loading(planner: Planner) -> None:
+    root = load_tree(doc(STEP), planner)
+    Blackboard.clear()  # e.g. a runner resetting the blackboard after building the tree
+    robot = make_robot()
+    setup(root, **robot.setup_kwargs(planner))
+    tick_until(root, S, 10, clock=robot.clock, dt=DT)
+    assert robot.friction.targets == [(FrictionMode.SC, FINGERS)]
+    assert robot.arm.calls[0].waypoints[-1] == planner.resolve_pose("grasp")
