@@ -1,0 +1,63 @@
+"""Fast DDS XML profiles shipped with cavs_tasks, and the environment that selects them.
+
+rmw_fastrtps reads its XML profile file and its switches from the environment when
+the first participant of a process is created (the first node after
+``rclpy.init``), so apply :func:`fastdds_environment` before that. Importing this
+module does not import rclpy.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cavs_tasks.errors import ConfigError
+
+__all__ = [
+    "DEFAULT_PROFILE",
+    "PROFILES_DIR",
+    "fastdds_environment",
+    "profile_names",
+    "profile_path",
+]
+
+#: The folder holding the shipped ``*.xml`` profiles.
+PROFILES_DIR = Path(__file__).resolve().parent
+
+#: The profile the ROS 2 backend selects unless configured otherwise: unfragmented shared memory
+#: with a segment large enough for 640x480 bgr8 frames (see the README's figures).
+DEFAULT_PROFILE = "large_data"
+
+
+def profile_names() -> tuple[str, ...]:
+    """The names (file stems) of the shipped profiles, sorted."""
+    return tuple(sorted(p.stem for p in PROFILES_DIR.glob("*.xml")))
+
+
+def profile_path(name: str = DEFAULT_PROFILE) -> Path:
+    """The absolute path of the shipped profile ``name``.
+
+    Raises:
+        ConfigError: If no shipped profile has that name (the message lists them).
+    """
+    path = PROFILES_DIR / f"{name}.xml"
+    if not path.is_file():
+        raise ConfigError("fastdds_profile", f"one of {list(profile_names())}", name)
+    return path
+
+
+def fastdds_environment(name: str = DEFAULT_PROFILE) -> dict[str, str]:
+    """The environment variables that make rmw_fastrtps (Jazzy) use profile ``name``.
+
+    ``FASTRTPS_DEFAULT_PROFILES_FILE`` loads the file, whose default participant
+    profile sets the transports; ``RMW_FASTRTPS_USE_QOS_FROM_XML=1`` makes the
+    endpoints take the history memory policy from it too (QoS set in code still
+    wins); ``RMW_IMPLEMENTATION`` pins Fast DDS.
+
+    Raises:
+        ConfigError: If no shipped profile has that name.
+    """
+    return {
+        "RMW_IMPLEMENTATION": "rmw_fastrtps_cpp",
+        "FASTRTPS_DEFAULT_PROFILES_FILE": str(profile_path(name)),
+        "RMW_FASTRTPS_USE_QOS_FROM_XML": "1",
+    }
