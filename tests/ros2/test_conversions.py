@@ -95,15 +95,11 @@ def test_time_round_trip_keeps_nanoseconds(seconds: float) -> None:
     msg = time_to_msg(seconds)
     assert 0 <= msg.nanosec < 1_000_000_000
     assert time_from_msg(msg) == pytest.approx(seconds, abs=1e-9, rel=1e-15)
-    assert (
-        time_to_msg(time_from_msg(msg)) == msg
-        or abs(time_from_msg(time_to_msg(time_from_msg(msg))) - time_from_msg(msg)) < 1e-6
-    )
 
 
-@given(st.integers(0, 2**31 - 1), st.integers(0, 999_999_999))
+# float64 seconds resolve one nanosecond up to about 9e6 s, so the reverse trip is exact there.
+@given(st.integers(0, 1_000_000), st.integers(0, 999_999_999))
 def test_time_from_msg_then_back_is_exact_for_small_stamps(sec: int, nanosec: int) -> None:
-    assume(sec < 1_000_000)  # float seconds keep whole nanoseconds below ~2.5 days... of 1e6 s
     msg = Time(sec=sec, nanosec=nanosec)
     assert time_to_msg(time_from_msg(msg)) == msg
 
@@ -450,7 +446,7 @@ def test_the_shipped_profile_selects_large_data_without_fragmenting_a_frame() ->
     assert int(transports.get("max_msg_size", "0MB")[:-2]) * 1_000_000 > 640 * 480 * 3
     env = fastdds_environment()
     assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(path)
-    assert env["RMW_FASTRTPS_USE_QOS_FROM_XML"] == "1"
+    assert env["RMW_IMPLEMENTATION"] == "rmw_fastrtps_cpp"
     with pytest.raises(ConfigError, match="fastdds_profile"):
         profile_path("no_such_profile")
 

@@ -8,7 +8,10 @@ trajectory_msgs, builtin_interfaces); cv_bridge is not used.
 Images: :func:`image_from_msg` returns an H x W x 3 uint8 BGR array, the layout
 of :class:`~cavs_tasks.drivers.base.Frame`. For ``bgr8`` it is a read-only *view*
 of the message buffer (``np.frombuffer`` plus a reshape, row padding included);
-``rgb8`` and ``mono8`` need one conversion pass and return a new array.
+``rgb8`` and ``mono8`` need one conversion pass and return a new array. For
+subscriptions created with ``raw=True``, :func:`image_from_cdr` reads the
+serialized bytes directly (no Python message is built), and :func:`image_to_cdr`
+serializes a frame in one copy of its pixels, to publish as bytes.
 
 Errors: a malformed image raises :class:`~cavs_tasks.errors.FrameError`; any other
 message that cannot be read (missing joints, wrong array length, non-finite value)

@@ -49,9 +49,8 @@ def fastdds_environment(name: str = DEFAULT_PROFILE) -> dict[str, str]:
     """The environment variables that make rmw_fastrtps (Jazzy) use profile ``name``.
 
     ``FASTRTPS_DEFAULT_PROFILES_FILE`` loads the file, whose default participant
-    profile sets the transports; ``RMW_FASTRTPS_USE_QOS_FROM_XML=1`` makes the
-    endpoints take the history memory policy from it too (QoS set in code still
-    wins); ``RMW_IMPLEMENTATION`` pins Fast DDS.
+    profile sets the transports; ``RMW_IMPLEMENTATION`` pins Fast DDS. QoS stays
+    as set in code.
 
     Raises:
         ConfigError: If no shipped profile has that name.
@@ -59,5 +58,4 @@ def fastdds_environment(name: str = DEFAULT_PROFILE) -> dict[str, str]:
     return {
         "RMW_IMPLEMENTATION": "rmw_fastrtps_cpp",
         "FASTRTPS_DEFAULT_PROFILES_FILE": str(profile_path(name)),
-        "RMW_FASTRTPS_USE_QOS_FROM_XML": "1",
     }

@@ -5,21 +5,22 @@
 
   Select it before the first node of a process is created:
     FASTRTPS_DEFAULT_PROFILES_FILE=<this file>
-    RMW_FASTRTPS_USE_QOS_FROM_XML=1
-  (cavs_tasks.drivers.ros2.profiles.fastdds_environment()). rmw_fastrtps always applies
-  the default participant profile; it reads the endpoints' history memory policy
-  only when RMW_FASTRTPS_USE_QOS_FROM_XML=1. QoS set in code (reliability, history,
-  depth, durability) still wins over the XML.
+  (cavs_tasks.drivers.ros2.profiles.fastdds_environment()). rmw_fastrtps (Jazzy)
+  always applies the default participant profile, so only transports are set here.
+  Endpoint settings stay rmw's: QoS from code, synchronous publication and the
+  PREALLOCATED_WITH_REALLOC history memory policy. A DYNAMIC_REUSABLE policy would
+  need RMW_FASTRTPS_USE_QOS_FROM_XML=1, which also drops rmw's reallocating history
+  for discovery data; it measured no better, so it is not used.
 
-  What it changes, and why (figures: benchmarks/bench_dds_frames.py, README):
+  What it changes, and why (measured by benchmarks/bench_dds_frames.py):
   - Fast DDS's defaults cut every sample into fragments of at most 65,500 bytes, the
     UDP limit, even when shared memory carries them, and the default shared-memory
     segment (512 KiB) is smaller than one 921,600-byte frame: best-effort frames lose
     fragments and are dropped whole; reliable frames wait for resent fragments.
   - LARGE_DATA keeps UDP for participant discovery only and moves user data to
     shared memory (TCP for other hosts). With max_msg_size above one frame a frame
-    travels unfragmented, and the shared-memory segment Fast DDS sizes for it holds
-    several frames of both cameras.
+    travels unfragmented, and the shared-memory segment Fast DDS sizes for it (about
+    8 MB here) holds several frames of both cameras.
   - Data-sharing is not used: Fast DDS offers it only for bounded types, and
     sensor_msgs/Image is unbounded.
   - LARGE_DATA opens a TCP listening port (all interfaces, random port) next to the
@@ -35,12 +36,5 @@
       </rtps>
     </participant>
 
-    <!-- Unbounded samples (images) grow history buffers on demand and reuse them. -->
-    <data_writer profile_name="cavs_tasks_writer" is_default_profile="true">
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
-    </data_writer>
-    <data_reader profile_name="cavs_tasks_reader" is_default_profile="true">
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
-    </data_reader>
   </profiles>
 </dds>

@@ -1,0 +1,1 @@
+"""Side-by-side benchmarks, each runnable as ``python -m benchmarks.<name>``."""

@@ -1,0 +1,1 @@
+"""Helpers of ``benchmarks.bench_dds_frames``: the camera and controller processes."""
