@@ -40,6 +40,7 @@ keep the pass count low. The tests and the benchmark measure the bias.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -74,6 +75,9 @@ class DetectorConfig:
         max_edge_margin: Upper bound on a (0.5 would be a hard threshold).
         noise_k: t_lo is at least this many background standard deviations
             above b: 3.5 leaves about 2e-4 of the background on the ramp.
+        quick_rows: Rows tried first for the levels; if they hold no red
+            core, rows holding ``sample_px`` pixels are used. 2 rows cost a
+            third of the full sample and suffice for faces spanning the image.
         sample_px: About how many pixels the level rows hold (whole rows,
             evenly spaced). 5000 keeps their cost a fraction of one frame
             pass at 640 x 480.
@@ -83,10 +87,15 @@ class DetectorConfig:
             with r1 the mean above the split, so edge pixels barely bias r.
         isodata_iterations: Iterations of the two-class split t = (b + r1) / 2,
             started at the mean; 8 converges on the frames tested.
-        fallback_background_dn: b used when the level rows hold no red (a
-            frame without red, or red only between them): x of the default
-            background, 115 - 135.
-        fallback_red_dn: r used then: x of the default red paint, 185 - 40.
+        fallback_contrast_dn: When the level rows hold no red (a frame
+            without red, or red only between them), r is taken as b plus
+            this; b and the noise are still measured. 165 DN is the contrast
+            of the default paint on the default background at gain 1
+            ((185 - 40) - (115 - 135)).
+        threshold_step_dn: The ramp ends are multiples of this (t_lo rounded
+            up, to stay above the noise), so that frames share a few cached
+            constant arrays. 4 DN moves the ramp centre by at most 2 DN,
+            0.012 px per edge pixel at the default contrast of 165 DN.
         chunk_px: Pixels processed per chunk. 65536 (192 kB of work buffer)
             keeps the buffer and the constant arrays in a 2 MB L2 cache
             between the subtraction and the two norms; measured 1.7x faster
@@ -99,12 +108,13 @@ class DetectorConfig:
     edge_margin: float = 0.1
     max_edge_margin: float = 0.45
     noise_k: float = 3.5
+    quick_rows: int = 2
     sample_px: int = 5000
     min_core_px: int = 8
     core_fraction: float = 0.75
     isodata_iterations: int = 8
-    fallback_background_dn: float = -20.0
-    fallback_red_dn: float = 145.0
+    fallback_contrast_dn: float = 165.0
+    threshold_step_dn: int = 4
     chunk_px: int = 65536
     cache_size: int = 16
 
@@ -121,6 +131,8 @@ class DetectorConfig:
             )
         if not (math.isfinite(self.noise_k) and self.noise_k >= 0):
             raise ConfigError("detector.noise_k", "a non-negative number", self.noise_k)
+        if not 0 <= self.quick_rows <= 4096:
+            raise ConfigError("detector.quick_rows", "an integer in [0, 4096]", self.quick_rows)
         if not 16 <= self.sample_px <= 10**7:
             raise ConfigError("detector.sample_px", "an integer in [16, 1e7]", self.sample_px)
         if not 1 <= self.isodata_iterations <= 100:
@@ -131,12 +143,18 @@ class DetectorConfig:
             raise ConfigError("detector.min_core_px", "a positive integer", self.min_core_px)
         if not 0 < self.core_fraction < 1:
             raise ConfigError("detector.core_fraction", "a fraction in (0, 1)", self.core_fraction)
-        lo, hi = self.fallback_background_dn, self.fallback_red_dn
-        if not (lo >= -255 and lo + self.min_contrast_dn <= hi <= 255):
+        if not (
+            math.isfinite(self.fallback_contrast_dn)
+            and self.min_contrast_dn <= self.fallback_contrast_dn <= 510
+        ):
             raise ConfigError(
-                "detector.fallback_red_dn",
-                "-255 <= fallback_background_dn < fallback_red_dn - min_contrast_dn, <= 255",
-                (lo, hi),
+                "detector.fallback_contrast_dn",
+                "a number in [min_contrast_dn, 510] DN",
+                self.fallback_contrast_dn,
+            )
+        if not 1 <= self.threshold_step_dn <= 64:
+            raise ConfigError(
+                "detector.threshold_step_dn", "an integer in [1, 64]", self.threshold_step_dn
             )
         if not 1 <= self.chunk_px <= 2**24:
             raise ConfigError("detector.chunk_px", "an integer in [1, 2**24]", self.chunk_px)
@@ -154,6 +172,9 @@ class RedLevels(NamedTuple):
     noise: float
     """Standard deviation of x over the non-red pixels."""
 
+
+#: Frames with fewer pixels are measured with numpy (and no chunk is shorter).
+_MIN_PASS_PX = 64
 
 _BINS = np.arange(-255, 256, dtype=np.int64)
 _BINS_SQ = _BINS.astype(np.float64) ** 2
@@ -187,22 +208,31 @@ class RedAreaDetector:
             FrameError: If the frame is not a non-empty H x W x 3 uint8 array.
         """
         frame = np.ascontiguousarray(check_bgr_image(frame))
-        t_lo, t_hi = self.thresholds(frame)
+        t_lo, t_hi = self._ramp(self._levels_of(frame))
+        span = t_hi - t_lo
         n = frame.shape[0] * frame.shape[1]
+        if n < _MIN_PASS_PX:
+            # OpenCV's bindings read arrays this short as scalars: use numpy.
+            x = frame[..., 2].astype(np.int64) - frame[..., 1]
+            return float(np.clip(x - t_lo, 0, span).sum() / span)
         flat = frame.reshape(-1)
         size = 3 * n - 2  # byte 3i of R-view minus G-view is pixel i
         chunk = min(self.config.chunk_px * 3, size)
-        u = self._u if self._u.size >= chunk else np.empty(chunk, np.uint8)
-        self._u = u
-        c_lo, c_hi = self._const(chunk, t_lo), self._const(chunk, t_hi)
+        bounds = [*range(0, size, chunk), size]
+        if len(bounds) > 2 and bounds[-1] - bounds[-2] < 3 * _MIN_PASS_PX:
+            del bounds[-2]  # no tiny last chunk: it joins the one before
+        longest = max(b - a for a, b in itertools.pairwise(bounds))
+        if self._u.size < longest:
+            self._u = np.empty(longest, np.uint8)
+        u = self._u
+        c_lo, c_hi = self._const(longest, t_lo), self._const(longest, t_hi)
         diff = 0.0
         # Chunks keep u and the constants in the L2 cache between the passes.
-        for start in range(0, size, chunk):
-            m = min(chunk, size - start)
+        for start, end in itertools.pairwise(bounds):
+            m = end - start
             part = u[:m]
-            cv2.subtract(flat[start + 2 : start + 2 + m], flat[start + 1 : start + 1 + m], dst=part)
+            cv2.subtract(flat[start + 2 : end + 2], flat[start + 1 : end + 1], dst=part)
             diff += cv2.norm(part, c_lo[:m], cv2.NORM_L1) - cv2.norm(part, c_hi[:m], cv2.NORM_L1)
-        span = t_hi - t_lo
         return float((diff + n * span) / (2 * span))
 
     def _const(self, size: int, value: int) -> npt.NDArray[np.uint8]:
@@ -222,19 +252,12 @@ class RedAreaDetector:
     def thresholds(self, frame: BgrImage) -> tuple[int, int]:
         """The ramp (t_lo, t_hi) in x = R - G for ``frame``, DN; 1 <= t_lo < t_hi.
 
+        Both are multiples of ``threshold_step_dn`` within [1, 255].
+
         Raises:
             FrameError: If the frame is not a non-empty H x W x 3 uint8 array.
         """
-        cfg = self.config
-        levels = self.levels(frame)
-        if levels is None:
-            levels = RedLevels(cfg.fallback_background_dn, cfg.fallback_red_dn, 0.0)
-        contrast = levels.red - levels.background
-        margin = max(cfg.edge_margin, cfg.noise_k * levels.noise / contrast)
-        margin = min(margin, cfg.max_edge_margin)
-        t_lo = max(round(levels.background + margin * contrast), 1)
-        t_hi = max(round(levels.background + (1 - margin) * contrast), t_lo + 1)
-        return t_lo, t_hi
+        return self._ramp(self._levels_of(check_bgr_image(frame)))
 
     def levels(self, frame: BgrImage) -> RedLevels | None:
         """Background and red levels of x on evenly spaced rows, or None if they hold no red.
@@ -242,17 +265,49 @@ class RedAreaDetector:
         Raises:
             FrameError: If the frame is not a non-empty H x W x 3 uint8 array.
         """
-        frame = check_bgr_image(frame)
-        h, w, _ = frame.shape
-        # Whole rows: sequential reads stay fast when the frame is not cached.
-        step = max(1, h // max(1, -(-self.config.sample_px // w)))
-        rows = frame[step // 2 :: step]
-        x = np.subtract(rows[..., 2], rows[..., 1], dtype=np.int16)
-        hist = np.bincount(x.ravel() + 255, minlength=511)
-        return self._levels(hist)
+        found = self._levels_of(check_bgr_image(frame))
+        return None if math.isnan(found.red) else found
 
-    def _levels(self, hist: IntArray) -> RedLevels | None:
-        """Two-class levels from a histogram of x over -255..255 (isodata split)."""
+    def _ramp(self, levels: RedLevels) -> tuple[int, int]:
+        """Integer ramp ends from the levels; a NaN red level means b + fallback contrast."""
+        cfg = self.config
+        if math.isnan(levels.red):
+            contrast = cfg.fallback_contrast_dn
+        else:
+            contrast = levels.red - levels.background
+        margin = max(cfg.edge_margin, cfg.noise_k * levels.noise / contrast)
+        margin = min(margin, cfg.max_edge_margin)
+        q = cfg.threshold_step_dn
+        t_lo = min(max(q * math.ceil((levels.background + margin * contrast) / q), 1), 254)
+        t_hi = min(max(q * round((levels.background + (1 - margin) * contrast) / q), t_lo + 1), 255)
+        return t_lo, t_hi
+
+    def _levels_of(self, frame: BgrImage) -> RedLevels:
+        """Levels without the input check; red is NaN when no red was found.
+
+        Tries ``quick_rows`` rows first (enough for red that spans the
+        height, as the CAVS faces do), then rows holding ``sample_px`` pixels.
+        """
+        h, w, _ = frame.shape
+        quick = self.config.quick_rows
+        full = max(1, -(-self.config.sample_px // w))
+        found = RedLevels(0.0, math.nan, 0.0)
+        for count in (quick, full) if 0 < quick < full else (full,):
+            # Whole rows: sequential reads stay fast when the frame is not cached.
+            step = max(1, h // count)
+            rows = frame[step // 2 :: step]
+            x = np.subtract(rows[..., 2], rows[..., 1], dtype=np.int16)
+            x += 255
+            found = self._split(np.bincount(x.ravel(), minlength=511))
+            if not math.isnan(found.red):
+                break
+        return found
+
+    def _split(self, hist: IntArray) -> RedLevels:
+        """Two-class levels from a histogram of x over -255..255 (isodata split).
+
+        Without a red class, the background is the whole histogram and red is NaN.
+        """
         cfg = self.config
         n = np.cumsum(hist)
         s = np.cumsum(hist * _BINS)
@@ -260,27 +315,32 @@ class RedAreaDetector:
 
         def split(t: float) -> tuple[int, float, float]:
             """Last bin at or below t, and the means below and above it."""
-            k = min(max(math.floor(t) + 255, 0), 509)
+            k = min(max(math.floor(t) + 255, 0), 510)
             nk, sk = int(n[k]), int(s[k])
             lo = sk / nk if nk else math.nan
             hi = (total_s - sk) / (total_n - nk) if nk < total_n else math.nan
             return k, lo, hi
 
+        def background(k: int) -> RedLevels:
+            """Mean and standard deviation of the bins up to k, no red."""
+            mean = int(s[k]) / int(n[k])
+            sq = float(np.dot(hist[: k + 1], _BINS_SQ[: k + 1]))
+            return RedLevels(mean, math.nan, math.sqrt(max(sq / int(n[k]) - mean * mean, 0.0)))
+
         k, b, r1 = split(total_s / total_n)  # the mean lies between the two modes
         for _ in range(cfg.isodata_iterations):
             if math.isnan(b) or math.isnan(r1):
-                return None
+                break
             k_next, b_next, r1_next = split((b + r1) / 2)
             if k_next == k:
                 break
             k, b, r1 = k_next, b_next, r1_next
         if math.isnan(b) or math.isnan(r1) or r1 - b < cfg.min_contrast_dn:
-            return None
+            return background(510)
         kc = min(math.floor(b + cfg.core_fraction * (r1 - b)) + 255, 510)
         n_core = total_n - int(n[kc])
         if n_core < cfg.min_core_px:
-            return None
+            return background(510)
         red = (total_s - int(s[kc])) / n_core
-        sq = float(np.dot(hist[: k + 1], _BINS_SQ[: k + 1]))
-        var = max(sq / int(n[k]) - b * b, 0.0)
-        return RedLevels(background=b, red=red, noise=math.sqrt(var))
+        bg = background(k)
+        return RedLevels(background=bg.background, red=red, noise=bg.noise)

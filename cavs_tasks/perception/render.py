@@ -11,14 +11,15 @@ eq. (8). Two projections are offered:
   (the full height by default). The rendered area is then exactly
   proportional to eq. (10), and its ratio to the area at d_SC is eq. (11).
 - ``Projection.PINHOLE`` projects each end of a face at its own depth and
-  gives the face a finite height along z, ``face_half_height_mm``, whose row
-  extent is projected at the depth of the face under each column. With
-  Table I, C lies on the optical axis (p_Cx0 = 0) and D is projected at p_Dy,
-  so the column extent is the same as eq. (8); only the row extent differs.
-  The nearer C (with depth p_Cy > p_Dy) shrinks less and less than D as d
-  grows, so the area ratio departs from eq. (11): with the defaults r at
-  d = 0.5 mm is about 16 % higher than eq. (11) and at 3.9 mm about 3 %
-  lower, relative (``tests/perception/test_render_frames.py`` measures it).
+  can give the face a finite height along z, ``face_half_height_mm``, whose
+  row extent is projected at the depth of the face under each column. With
+  Table I, C lies on the optical axis (p_Cx0 = 0) and D is projected at its
+  own depth p_Dy, so the column extent is exactly eq. (8): with full-height
+  faces (the default, ``face_half_height_mm=None``) pinhole and paper frames
+  are the same. With a finite height the area also scales with 1/depth,
+  which eq. (11) leaves out: with 2 mm the ratio to the area at d_SC is 47 %
+  below eq. (11) at d = 0.5 mm, 4 % below at 3.3 mm and 9 % above at 3.9 mm
+  (relative; ``tests/perception/test_render_frames.py`` checks these).
 
 Edge columns (and, in pinhole mode, edge rows) get fractional coverage: a
 pixel u covers [u, u + 1) and is blended in proportion to the covered part,
