@@ -27,6 +27,7 @@ from cavs_tasks.behaviours.motions import (
     SlideAlongTube,
     WrapAroundCylinder,
 )
+from cavs_tasks.behaviours.open_fingers import OpenFingers
 from cavs_tasks.behaviours.operator import OperatorStep
 
 LEAVES: tuple[type[CavsBehaviour], ...] = (
@@ -34,6 +35,7 @@ LEAVES: tuple[type[CavsBehaviour], ...] = (
     WaitForFrictionMode,
     FrictionModeGuard,
     Calibrate,
+    OpenFingers,
     MoveTo,
     SlideAlongTube,
     WrapAroundCylinder,
@@ -65,6 +67,7 @@ __all__ = [
     "Motion",
     "MotionPlanner",
     "MoveTo",
+    "OpenFingers",
     "OperatorStep",
     "PortCheck",
     "Release",

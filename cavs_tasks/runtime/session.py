@@ -22,6 +22,7 @@ from cavs_tasks.control import (
 from cavs_tasks.drivers.base import FINGERS, Finger, Operator, Robot
 from cavs_tasks.drivers.sim import SimBackend, SimConfig, SimWorld
 from cavs_tasks.errors import ConfigError
+from cavs_tasks.goals import goal_named
 from cavs_tasks.model.geometry import CavsGeometry
 from cavs_tasks.perception.detector import RedAreaDetector
 from cavs_tasks.plan import Planner
@@ -29,7 +30,7 @@ from cavs_tasks.runtime.friction_loop import FrictionModeLoop, LoopSettings
 from cavs_tasks.runtime.recorder import Recorder
 from cavs_tasks.runtime.runner import Runner, RunSettings
 from cavs_tasks.scene import Scene, load_scene
-from cavs_tasks.trees import build_task, load_tree
+from cavs_tasks.trees import TASKS, build_task, load_tree, preflight
 
 __all__ = ["CONTROLLERS", "friction_loop_for", "make_controller", "sim_calibration", "sim_runner"]
 
@@ -94,6 +95,7 @@ def sim_runner(
     record: bool = False,
     settings: RunSettings | None = None,
     on_tick: Callable[[float, int, py_trees.behaviour.Behaviour], None] | None = None,
+    goal: str | None = None,
 ) -> tuple[Runner, SimWorld]:
     """A ready-to-run simulated run of a task, an XML file or a given tree.
 
@@ -111,6 +113,8 @@ def sim_runner(
         record: Keep a :class:`Recorder` on the runner.
         settings: Runner rates and limits.
         on_tick: Live-progress callback.
+        goal: The referee's goal (see :data:`cavs_tasks.goals.GOALS`); by
+            default the named task's, or the tube routine's for a tree.
 
     Raises:
         ConfigError: For an unknown task, controller or a bad scene.
@@ -131,6 +135,8 @@ def sim_runner(
         friction=base.friction,
     )
     world = SimWorld(scene, cfg)
+    # The blackboard is process-wide: clear what an earlier tree left on it.
+    py_trees.blackboard.Blackboard.clear()
     if tree is not None:
         root = tree
     elif tree_file is not None:
@@ -142,6 +148,14 @@ def sim_runner(
         world.robot, controller, cfg.geometry, sim_calibration(world, detector)
     )
     recorder = Recorder(loop, world.gripper) if record else None
-    runner = Runner(root, SimBackend(world), loop, planner, operator, settings, recorder, on_tick)
+    if goal is None:
+        goal = (
+            TASKS[task].goal
+            if tree is None and tree_file is None and task in TASKS
+            else ("tube-routine")
+        )
+    backend = SimBackend(world, goal_named(goal))
+    runner = Runner(root, backend, loop, planner, operator, settings, recorder, on_tick)
     runner.setup()
+    preflight(root, planner, world.robot)
     return runner, world

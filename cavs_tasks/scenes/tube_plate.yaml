@@ -7,16 +7,17 @@ name: tube-plate (Fig. 10)
 plate:
   origin: [0.40, 0.0, 0.0]        # plate frame in the robot base frame: 0.4 m in front of the base
   cylinder: {center: [0.0, 0.0], diameter: 0.070, height: 0.030}
-  # Pin A 82 mm from the cylinder's axis at -120 deg, pin B 177 mm out at
+  # Pin A 82 mm from the cylinder's axis at -120 deg, pin B 181 mm out at
   # 169 deg. The taut tube pin A -> round the cylinder (ccw) -> pin B touches
   # the cylinder over 150 deg (the referee needs 120). With the first 160 mm
   # of tube (up to where it leaves the cylinder) laid at the wrap strain
-  # (8.75 %), hook B reaches pin B only with the other 160 mm stretched 7.75 %
-  # (Sec. V-C: hooking "required stretching the tube"): 1.55 N with the
-  # default tube, more than an LC grip holds (0.93 N) and less than an SC grip
-  # holds (2.5-2.8 N). Equal pieces give the wrap and the hook equal margins.
+  # (8.75 %), hook B reaches pin B only with the other 160 mm stretched 9 %
+  # beyond the 2.5 mm slack of hook B's eye (Sec. V-C: hooking "required
+  # stretching the tube"): 1.8 N with the default tube, about twice what an
+  # LC grip holds (0.94 N) and two thirds of what an SC grip holds (2.8 N).
+  # Equal pieces give the wrap and the hook equal margins.
   pin_a: {center: [-0.040897, -0.070836], diameter: 0.004, height: 0.017}
-  pin_b: {center: [-0.173376, 0.034404], diameter: 0.004, height: 0.017}
+  pin_b: {center: [-0.177874, 0.034284], diameter: 0.004, height: 0.017}
 tube:
   length: 0.320
   diameter: 0.008
@@ -33,8 +34,8 @@ heights:
   hook_down: 0.009     # lowered onto the pin
   release: 0.045       # fingertips (25 mm long CAVS) slid clear above the tube
 plan_strains:
-  slide: 0.046         # LC grip capacity / axial stiffness: 0.92 N / 20 N, nominal
-  wrap: 0.0875         # held in SC while wrapping: 1.75 N, between LC and SC capacity
+  slide: 0.047         # LC grip capacity / axial stiffness: 0.94 N / 20 N (plan_strains_for)
+  wrap: 0.0875         # held in SC while wrapping: 1.75 N / 20 N, between LC and SC capacity
 speeds:                # m/s; slow, quasi-static, like the paper's hand-guided motions
   move: 0.10
   slide: 0.02

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from py_trees.behaviour import Behaviour
 
-from cavs_tasks.behaviours import Calibrate, Motion
+from cavs_tasks.behaviours import Calibrate, Motion, OpenFingers
 from cavs_tasks.drivers.base import Robot
 from cavs_tasks.errors import CavsError, SafetyLimitError
 from cavs_tasks.plan import Planner
@@ -68,6 +68,9 @@ def preflight(
                         )
             elif isinstance(node, Calibrate):
                 for reason in node.limit_problems(robot.gripper.limits, contact_m):
+                    problems.append(Problem(node.name, reason))
+            elif isinstance(node, OpenFingers):
+                for reason in node.limit_problems(robot.gripper.limits):
                     problems.append(Problem(node.name, reason))
         except CavsError as exc:
             problems.append(Problem(node.name, str(exc)))

@@ -6,7 +6,8 @@
   Grasp in SC and lift, slide in LC to the "wrap" point, wrap the tube round
   the cylinder in SC, then slide in LC to the "hook" point while the tube
   stays on the cylinder (it is pulled through the fingers), hold it there in
-  SC, and release in LC. Built only from library nodes.
+  SC, then LC and open the fingers to set the tube down (it is not hooked,
+  so sliding the fingertips up would lift it). Built only from library nodes.
 
   Expected end state on the default scene: the tube wrapped on the cylinder
   from pin A with hook A on its pin, never dropped; hook B free near pin B;
@@ -82,7 +83,7 @@
     <Sequence name="Release" memory="true">
       <SetFrictionMode name="SetMode" mode="LC"/>
       <WaitForFrictionMode name="WaitMode"/>
-      <Release name="SlideOff"/>
+      <OpenFingers name="SetDown"/>
       <Retreat name="Retreat" target="home"/>
     </Sequence>
   </BehaviorTree>

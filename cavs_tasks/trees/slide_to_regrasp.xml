@@ -5,7 +5,9 @@
   Grasp the tube in SC at the "grasp" point and lift it, switch to LC and
   slide the fingertips along the tube (hook A stays on pin A, so the tube is
   drawn through the fingers) to the "wrap" point, hold it there in SC, then
-  release in LC and retreat. Built only from library nodes.
+  LC, open the fingers to set the tube down (nothing holds it down, so
+  sliding the fingertips up would lift it) and retreat. Built only from
+  library nodes.
 
   Expected end state on the default scene: the tube still straight from pin A
   with hook A on its pin, never dropped; the fingers off the tube at "home".
@@ -56,7 +58,7 @@
     <Sequence name="Release" memory="true">
       <SetFrictionMode name="SetMode" mode="LC"/>
       <WaitForFrictionMode name="WaitMode"/>
-      <Release name="SlideOff"/>
+      <OpenFingers name="SetDown"/>
       <Retreat name="Retreat" target="home"/>
     </Sequence>
   </BehaviorTree>

@@ -25,11 +25,14 @@ class TaskSpec:
         name: The name users type ("tube-routine").
         xml: Its BT XML file.
         summary: One line on what it does.
+        goal: The name of its goal in :data:`cavs_tasks.goals.GOALS`, which the
+            simulator's referee checks.
     """
 
     name: str
     xml: Path
     summary: str
+    goal: str = "tube-routine"
 
 
 TASKS: dict[str, TaskSpec] = {
@@ -45,13 +48,15 @@ TASKS: dict[str, TaskSpec] = {
             "slide-to-regrasp",
             TREES_DIR / "slide_to_regrasp.xml",
             "grasp (SC), slide along the tube to the wrap point (LC), regrasp there (SC), "
-            "release (LC)",
+            "set it down (LC, open)",
+            goal="placed",
         ),
         TaskSpec(
             "pull-through",
             TREES_DIR / "pull_through.xml",
             "grasp (SC), slide to wrap (LC), wrap (SC), pull the tube through to the hook "
-            "point (LC), hold (SC), release (LC); no hooking",
+            "point (LC), hold (SC), set it down (LC, open); no hooking",
+            goal="wrapped",
         ),
     )
 }

@@ -5,6 +5,7 @@ from __future__ import annotations
 from cavs_tasks.drivers.base import Robot
 from cavs_tasks.drivers.sim.referee import Verdict
 from cavs_tasks.drivers.sim.world import SimWorld
+from cavs_tasks.goals import TaskGoal
 
 __all__ = ["SimBackend"]
 
@@ -12,8 +13,9 @@ __all__ = ["SimBackend"]
 class SimBackend:
     """Implements :class:`cavs_tasks.runtime.runner.Backend` over a :class:`SimWorld`."""
 
-    def __init__(self, world: SimWorld) -> None:
+    def __init__(self, world: SimWorld, goal: TaskGoal | None = None) -> None:
         self.world = world
+        self.goal = goal
         self._robot = world.robot
 
     @property
@@ -28,5 +30,5 @@ class SimBackend:
             world.step()
 
     def verdict(self) -> Verdict | None:
-        """The referee's verdict on the run so far."""
-        return self.world.verdict()
+        """The referee's verdict on the run so far, against the task's goal."""
+        return self.world.verdict(self.goal)

@@ -1,12 +1,16 @@
 """The referee: judges a simulated run from the physics alone, independent of any tree.
 
-A run succeeds if and only if, at its end (Sec. V-B's goal):
+A run of the tube routine succeeds if and only if, at its end (Sec. V-B's goal):
 
 - hook B is on pin B;
 - hook A is still on pin A;
 - the tube wraps the cylinder with at least 120 deg of contact arc;
 - the tube was never dropped;
-- no finger was overloaded beyond the SC range of Fig. 3 (2.0 N).
+- no finger was overloaded beyond the SC range of Fig. 3 (2.0 N);
+- the fingers are off the tube.
+
+Other tasks name a :class:`~cavs_tasks.goals.TaskGoal` that drops some of
+these (hook B, the wrap); hook A, no drop and no overload hold always.
 
 Every failed condition comes with a reason. Commands the simulator refused
 (outside the finger limits or the workspace) are counted and reported.
@@ -18,11 +22,9 @@ import math
 from dataclasses import dataclass, field
 
 from cavs_tasks.drivers.sim.tube import TubeEvent, TubeModel
+from cavs_tasks.goals import GOALS, TaskGoal
 
-__all__ = ["MIN_WRAP_DEG", "Verdict", "judge"]
-
-#: Contact arc the tube must keep on the cylinder, deg (the issue's goal).
-MIN_WRAP_DEG = 120.0
+__all__ = ["Verdict", "judge"]
 
 
 @dataclass(frozen=True)
@@ -45,16 +47,17 @@ class Verdict:
 
 
 def judge(
-    tube: TubeModel, overloads: list[str], refused: int, min_wrap_deg: float = MIN_WRAP_DEG
+    tube: TubeModel, overloads: list[str], refused: int, goal: TaskGoal | None = None
 ) -> Verdict:
-    """Judge the final state of ``tube`` and the run's history.
+    """Judge the final state of ``tube`` and the run's history against ``goal``.
 
     Args:
         tube: The tube at the end of the run.
         overloads: One sentence per finger overload seen during the run.
         refused: Number of commands refused during the run.
-        min_wrap_deg: Contact arc required, deg.
+        goal: What the task must achieve (the tube routine's goal by default).
     """
+    goal = goal or GOALS["tube-routine"]
     reasons: list[str] = []
     events = tuple(tube.events)
 
@@ -62,19 +65,18 @@ def judge(
         texts = [e.text for e in events if e.kind == kind]
         return texts[-1] if texts else None
 
-    if not tube.hook_b_on:
+    if goal.hook_b_on_pin and not tube.hook_b_on:
         reasons.append(
             last("hook_b_off") or last("hook_b_miss") or "hook B was never lowered onto pin B"
         )
     if not tube.hook_a_on:
         reasons.append(last("hook_a_off") or "hook A is off pin A")
-    theta, _ = tube.final_route_theta()
-    wrap_deg = math.degrees(theta)
-    if tube.held:
+    wrap_deg = math.degrees(tube.contact_arc())
+    if goal.released and tube.held:
         reasons.append("the fingers still hold the tube at the end of the run")
-    elif wrap_deg < min_wrap_deg:
+    if wrap_deg < goal.min_wrap_deg:
         reasons.append(
-            f"the tube touches the cylinder over {wrap_deg:.0f} deg (needs {min_wrap_deg:.0f})"
+            f"the tube touches the cylinder over {wrap_deg:.0f} deg (needs {goal.min_wrap_deg:.0f})"
         )
     drops = [e.text for e in events if e.kind == "drop"]
     if drops:

@@ -45,6 +45,8 @@ __all__ = ["GripLoad", "TubeEvent", "TubeModel"]
 
 Vec = npt.NDArray[np.float64]
 
+#: A tube let go no higher than this above where it lies is set down, not dropped, m.
+SET_DOWN_HEIGHT_M = 0.003
 #: Smallest piece of material a segment may keep, m (avoids dividing by zero).
 MIN_PIECE_M = 1e-4
 _BISECT = 48
@@ -157,17 +159,30 @@ class TubeModel:
         self.sigma, self.theta, self.a = 0, 0.0, self.s_g
         self.events.append(TubeEvent(t, "grasp", f"grasped at s = {self.s_g * 1000:.1f} mm"))
 
-    def release(self, t: float, reason: str) -> None:
-        """The fingers have lost the tube (both out of contact, or it slipped out)."""
+    def release(self, t: float, reason: str, slipped: bool = False) -> None:
+        """The fingers have lost the tube.
+
+        With hook B on its pin this is the routine's release. Otherwise a tube
+        let go above the plate falls: it is dropped. One that leaves the
+        fingers while lying on the plate (opened on purpose, or slipped out
+        under tension) stays where it lies: it is set down.
+        """
         if not self.held:
             return
         self.held = False
         self._lay_down()
+        on_plate = self._z + self.v_offset <= self.lying_z + SET_DOWN_HEIGHT_M
         if self.hook_b_on:
             self.events.append(TubeEvent(t, "release", f"released ({reason})"))
             self._settle_hooked(t)
+        elif on_plate:
+            kind = "slip_out" if slipped else "set_down"
+            self.events.append(TubeEvent(t, kind, f"left on the plate: {reason}"))
         else:
-            self.events.append(TubeEvent(t, "drop", f"tube dropped: {reason}"))
+            height = (self._z + self.v_offset) * 1000
+            self.events.append(
+                TubeEvent(t, "drop", f"tube dropped {height:.0f} mm above the plate: {reason}")
+            )
 
     def step_held(self, t: float, grip_xy: Vec, z: float, load: GripLoad) -> None:
         """Advance the held tube to the fingers' new position (plate frame, m)."""
@@ -264,8 +279,16 @@ class TubeModel:
         if not self.hook_b_on:
             return drag
         m = self.length - s_g
-        span = float(np.hypot(*(self.pin_b - self._grip)))
-        return ea * max(0.0, span - m) / m
+        return ea * max(0.0, self._eye_span(self._grip) - m) / m
+
+    def _eye_span(self, xy: Vec) -> float:
+        """Distance from ``xy`` to where hook B's eye bears on pin B, m.
+
+        The eye lets the tube's end come up to the hook tolerance closer
+        than the pin's axis before the tail is loaded.
+        """
+        span = float(np.hypot(*(self.pin_b - xy)))
+        return max(0.0, span - self.physics.hook_tolerance_m)
 
     def _slip_grip(self, t: float, capacity: float, ea: float, drag: float) -> None:
         """Let the tube slip through the fingers until the net pull is within their capacity."""
@@ -285,7 +308,7 @@ class TubeModel:
             s_new = m + (self.a if self.sigma else 0.0)
             if s_new >= hi_bound:
                 self.s_g = hi_bound
-                self.release(t, "the tube slipped out of the fingers toward hook A")
+                self.release(t, "the tube slipped out of the fingers toward hook A", slipped=True)
             else:
                 self.s_g = s_new
             return
@@ -293,7 +316,7 @@ class TubeModel:
             lo, hi, target = self.s_g, hi_bound, capacity
             if net(hi) > capacity:
                 self.s_g = hi
-                self.release(t, "the tube slipped out of the fingers toward hook A")
+                self.release(t, "the tube slipped out of the fingers toward hook A", slipped=True)
                 return
         else:
             lo, hi, target = lo_bound, self.s_g, -capacity
@@ -433,18 +456,21 @@ class TubeModel:
             self.theta or math.pi,
         )
         ea = ph.axial_stiffness_n
+        slack = ph.hook_tolerance_m  # hook B's eye, as in _eye_span
         if rt.sigma == 0:
             self.sigma, self.theta = 0, 0.0
-            tension = ea * max(0.0, rt.length - self.length) / self.length
+            tension = ea * max(0.0, rt.length - slack - self.length) / self.length
             self.tension_anchor = self.tension_tail = tension
         else:
             anchor_len = rt.length - self._free_tangent(self.pin_b)
             self.sigma, self.theta = rt.sigma, rt.theta
-            a = self._balanced_anchor(ea, anchor_len, rt.length - anchor_len, self.length, self.a)
+            a = self._balanced_anchor(
+                ea, anchor_len, rt.length - slack - anchor_len, self.length, self.a
+            )
             self.a = a
             self.tension_anchor = ea * max(0.0, anchor_len - a) / a
             b = self.length - a
-            self.tension_tail = ea * max(0.0, rt.length - anchor_len - b) / b
+            self.tension_tail = ea * max(0.0, rt.length - slack - anchor_len - b) / b
         self.tension_grip = 0.0
         for name, tension in (("A", self.tension_anchor), ("B", self.tension_tail)):
             if tension > ph.hook_hold_n:
@@ -458,16 +484,10 @@ class TubeModel:
                     )
                 )
 
-    def final_route_theta(self) -> tuple[float, float]:
-        """Contact arc (rad) and tension (N) of the tube hooked on both pins, fingers off."""
-        if not (self.hook_a_on and self.hook_b_on):
-            return 0.0, 0.0
-        rt = taut_route(
-            self.pin_a,
-            self.pin_b,
-            self.circle,
-            self.sigma or self.scene.winding,
-            self.theta or math.pi,
-        )
-        tension = self.physics.axial_stiffness_n * max(0.0, rt.length - self.length) / self.length
-        return (rt.theta if tension > 0 else 0.0), tension
+    def contact_arc(self) -> float:
+        """The tube's contact arc on the cylinder now, rad (0 once hook A is off).
+
+        A tube laid round the cylinder stays there on the plate when released;
+        with both hooks on, the arc is that of the route pin A -> pin B.
+        """
+        return self.theta if self.hook_a_on and self.sigma != 0 else 0.0

@@ -25,6 +25,7 @@ from cavs_tasks.drivers.sim.gripper import SimGripper
 from cavs_tasks.drivers.sim.referee import Verdict, judge
 from cavs_tasks.drivers.sim.tube import GripLoad, TubeModel
 from cavs_tasks.errors import SafetyLimitError
+from cavs_tasks.goals import TaskGoal
 from cavs_tasks.model.mechanics import friction_capacity
 from cavs_tasks.route import Circle
 from cavs_tasks.scene import Scene
@@ -149,9 +150,9 @@ class SimWorld:
         for _ in range(max(0, round(duration_s / self._dt))):
             self.step()
 
-    def verdict(self) -> Verdict:
-        """The referee's judgement of the run so far."""
-        return judge(self.tube, self.overloads, len(self.refused))
+    def verdict(self, goal: TaskGoal | None = None) -> Verdict:
+        """The referee's judgement of the run so far against ``goal`` (the routine's by default)."""
+        return judge(self.tube, self.overloads, len(self.refused), goal)
 
     # -- physics ------------------------------------------------------------------
 
