@@ -1,9 +1,11 @@
 """Red-area detector against the straightforward HSV pipeline, at 640 x 480.
 
 Run: ``.venv/bin/python -m benchmarks.bench_red_area``. Times, in the same
-run and interleaved call by call on fresh copies of rendered noisy frames
-(12 deformations from 0.5 to 3.9 mm, cycled; the copy stands for the camera
-driver delivering the frame):
+run, on rendered noisy frames (12 deformations from 0.5 to 3.9 mm, cycled),
+A: interleaved call by call, each round on a fresh copy of the frame (the
+copy stands for the camera driver delivering it; this is the RESULT line);
+B: in alternating blocks of 50 calls per method, as each would run alone in
+a camera loop:
 
 - baseline: cv2.cvtColor BGR->HSV, two cv2.inRange (hue wrap),
   cv2.bitwise_or, cv2.countNonZero (``hsv_red_area``);
@@ -45,6 +47,48 @@ def _ratio_errors(
     ]
 
 
+def _interleaved(
+    methods: dict[str, Callable[[np.ndarray], object]], frames: list[np.ndarray], rounds: int
+) -> dict[str, float]:
+    """Median ms per call, the methods taking turns call by call on fresh frames."""
+    times: dict[str, list[float]] = {name: [] for name in methods}
+    names = list(methods)
+    for i in range(rounds):
+        # A fresh frame as a camera driver delivers it (just written), cycling
+        # through the deformations; each method then measures it, who runs
+        # first rotating from round to round.
+        frame = frames[i % len(frames)].copy()
+        for name in names[i % 3 :] + names[: i % 3]:
+            t0 = time.perf_counter()
+            methods[name](frame)
+            times[name].append(time.perf_counter() - t0)
+    return {name: statistics.median(ts) * 1e3 for name, ts in times.items()}
+
+
+def _blocks(
+    methods: dict[str, Callable[[np.ndarray], object]],
+    frames: list[np.ndarray],
+    rounds: int,
+    block: int = 50,
+) -> dict[str, float]:
+    """Median ms per call, the methods taking turns in blocks of calls over the frame pool.
+
+    Within a block a method runs alone, as it would in a camera loop; the
+    blocks alternate so that drifts in machine load hit every method alike.
+    """
+    times: dict[str, list[float]] = {name: [] for name in methods}
+    names = list(methods)
+    for b in range(max(1, rounds // block)):
+        for name in names[b % 3 :] + names[: b % 3]:
+            fn = methods[name]
+            for j in range(block):
+                frame = frames[(b * block + j) % len(frames)]
+                t0 = time.perf_counter()
+                fn(frame)
+                times[name].append(time.perf_counter() - t0)
+    return {name: statistics.median(ts) * 1e3 for name, ts in times.items()}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=3000, help="timed calls per method")
@@ -66,18 +110,8 @@ def main(argv: list[str] | None = None) -> int:
     for frame in frames:  # warm-up: caches, constant arrays, OpenCV threads
         for fn in methods.values():
             fn(frame)
-    times: dict[str, list[float]] = {name: [] for name in methods}
-    names = list(methods)
-    for i in range(args.rounds):
-        # A fresh frame as a camera driver delivers it (just written, so in
-        # cache), cycling through the deformations; each method then
-        # measures it, who runs first rotating from round to round.
-        frame = frames[i % len(frames)].copy()
-        for name in names[i % 3 :] + names[: i % 3]:
-            t0 = time.perf_counter()
-            methods[name](frame)
-            times[name].append(time.perf_counter() - t0)
-    med = {name: statistics.median(ts) * 1e3 for name, ts in times.items()}
+    med = _interleaved(methods, frames, args.rounds)
+    steady = _blocks(methods, frames, args.rounds)
 
     err_base = _ratio_errors(hsv_red_area, renderer, frames)
     err_det = _ratio_errors(detector.red_area, renderer, frames)
@@ -87,14 +121,18 @@ def main(argv: list[str] | None = None) -> int:
     copy_multiple = med["detector"] / med["frame copy"]
 
     print(f"640 x 480 frames, {args.noise:g} DN noise, 4 highlights, {args.rounds} calls each")
-    print(f"{'method':<16} {'median ms':>10} {'x copy':>8} {'max |r err|':>12}")
-    print(
-        f"{'baseline (HSV)':<16} {med['baseline (HSV)']:>10.4f} "
-        f"{med['baseline (HSV)'] / med['frame copy']:>8.2f} {max_base:>12.5f}"
-    )
-    print(f"{'detector':<16} {med['detector']:>10.4f} {copy_multiple:>8.2f} {max_det:>12.5f}")
-    print(f"{'frame copy':<16} {med['frame copy']:>10.4f} {1.0:>8.2f} {'':>12}")
-    print(f"speed-up detector vs baseline: {speedup:.2f}x")
+    print("A: interleaved call by call on fresh frame copies (RESULT); B: blocks of 50 calls")
+    header = f"{'method':<16} {'A ms':>8} {'A x copy':>9} {'B ms':>8} {'B x copy':>9}"
+    print(f"{header} {'max |r err|':>12}")
+    errors = {"baseline (HSV)": f"{max_base:>12.5f}", "detector": f"{max_det:>12.5f}"}
+    for name in methods:
+        print(
+            f"{name:<16} {med[name]:>8.4f} {med[name] / med['frame copy']:>9.2f} "
+            f"{steady[name]:>8.4f} {steady[name] / steady['frame copy']:>9.2f} "
+            f"{errors.get(name, ''):>12}"
+        )
+    steady_speedup = steady["baseline (HSV)"] / steady["detector"]
+    print(f"speed-up detector vs baseline: A {speedup:.2f}x, B {steady_speedup:.2f}x")
     print(f"{'d mm':>6} {'true r':>8} {'HSV err':>9} {'det err':>9}")
     true_ref = renderer.true_red_area(renderer.geometry.d_sc_mm)
     for d, eb, ed in zip(D_MM, err_base, err_det, strict=True):

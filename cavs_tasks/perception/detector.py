@@ -1,4 +1,4 @@
-"""The red area of a fingertip frame, to sub-pixel accuracy, in three memory passes.
+"""The red area of a fingertip frame, to sub-pixel accuracy, in about three frame passes.
 
 The quantity the paper thresholds (Sec. IV-B) is the red area the camera sees.
 This detector measures it without an HSV conversion:
@@ -7,19 +7,24 @@ This detector measures it without an HSV conversion:
    gain, negative for the bluish inside of the CAVS, large for red on either
    side of the hue wrap (orange-red, G > B, near hue 0; crimson, B > G, near
    hue 180). Blue is not used, so magenta and pink count as red too; the
-   inside of a CAVS has neither.
+   inside of a CAVS has neither. x is lower for reds toward orange than for
+   crimson of the same saturation (hue 6: 119 DN, hue 174: 149 DN at
+   S = 200, V = 190), so in a frame mixing such reds the orange ones may
+   count only partly.
 2. Levels. The background level b and the red level r of x, and the
    background noise, are estimated for each frame from a histogram of x on
-   evenly spaced rows holding about 5000 pixels (isodata split, then the mean of the red
-   core). This makes the measure invariant to the illumination gain and
-   tolerant of a gradient.
+   two rows, or if they hold no red on evenly spaced rows holding about
+   5000 pixels (isodata split, then the mean of the red core). This makes
+   the measure invariant to the illumination gain and tolerant of a
+   gradient. Without red in those rows, r is b plus a nominal contrast.
 3. Soft membership. A pixel's red fraction is the ramp
    clip((x - t_lo) / (t_hi - t_lo), 0, 1) with t_lo = b + a (r - b) and
    t_hi = b + (1 - a)(r - b). An edge pixel that is a fraction alpha red has
    x = b + alpha (r - b), so the ramp is centred on alpha = 1/2: the error
    per edge pixel is odd about it, zero on average over edge positions and
-   at most a. The margin a is 0.25, widened to keep t_lo ``noise_k``
-   background sigmas above b.
+   at most a. The margin a is 0.1, widened to keep t_lo ``noise_k``
+   background sigmas above b (to about 0.25 with 8 DN noise at gain 1).
+   Interior pixels saturate at 1, so an error in r hardly matters.
 
 The sum of the ramp is formed without writing it. With u = sat(R - G) and
 t_lo >= 0, clip(u - t_lo, 0, D) = (|u - t_lo| - |u - t_hi| + D) / 2 for
@@ -29,8 +34,9 @@ is one ``cv2.subtract`` of two shifted views of the interleaved B, G, R bytes
 (R of pixel i lines up with G of pixel i): no ``cv2.split`` copy. Only every
 third byte of u is a pixel's redness; the constant arrays hold 0 at the other
 two, whose terms then cancel between the two norms. Per frame that is one
-write of 3N bytes and two reads of 6N: about three frame copies. The constant
-arrays are cached per (size, threshold).
+write of 3N bytes and two reads of 6N, done in chunks that stay in the L2
+cache; the constant arrays are cached per (size, threshold). Measured by
+``benchmarks/bench_red_area.py``.
 
 Specular highlights on a red face are white, so they read as not red: the
 detector reports the red area *without* them, a known negative bias of about
@@ -67,11 +73,13 @@ class DetectorConfig:
 
     Args:
         min_contrast_dn: Least red level above the background for the level
-            rows to count as holding red. 40 DN is a quarter of the contrast of the
-            default red paint at gain 1 (145 + 20 DN) and 2.5 sigma of
-            8 DN noise on R - G at gain 0.5.
-        edge_margin: The ramp margin a, as a fraction of the contrast. 0.25
-            bounds the error per edge pixel to a quarter of a pixel.
+            rows to count as holding red. 40 DN is a quarter of the
+            contrast of the default red paint at gain 1 (145 + 20 DN),
+            half of it at gain 0.5, and 3.5 sigma of 8 DN sensor noise on
+            R - G (11.3 DN).
+        edge_margin: The least ramp margin a, as a fraction of the contrast.
+            0.1 bounds the error per edge pixel to a tenth of a pixel on
+            clean frames; noise widens a (``noise_k``).
         max_edge_margin: Upper bound on a (0.5 would be a hard threshold).
         noise_k: t_lo is at least this many background standard deviations
             above b: 3.5 leaves about 2e-4 of the background on the ramp.
@@ -85,8 +93,10 @@ class DetectorConfig:
             their levels to be used.
         core_fraction: Red-core pixels are above b + core_fraction (r1 - b),
             with r1 the mean above the split, so edge pixels barely bias r.
-        isodata_iterations: Iterations of the two-class split t = (b + r1) / 2,
-            started at the mean; 8 converges on the frames tested.
+        isodata_iterations: Most iterations of the two-class split
+            t = (b + r1) / 2, started at the mean; it stops when t no longer
+            changes bin (2 to 4 iterations on the frames tested). A split
+            that has not converged counts as no red.
         fallback_contrast_dn: When the level rows hold no red (a frame
             without red, or red only between them), r is taken as b plus
             this; b and the noise are still measured. 165 DN is the contrast
@@ -177,7 +187,7 @@ class RedLevels(NamedTuple):
 _MIN_PASS_PX = 64
 
 _BINS = np.arange(-255, 256, dtype=np.int64)
-_BINS_SQ = _BINS.astype(np.float64) ** 2
+_BINS_SQ = _BINS**2
 
 
 class RedAreaDetector:
@@ -311,36 +321,28 @@ class RedAreaDetector:
         cfg = self.config
         n = np.cumsum(hist)
         s = np.cumsum(hist * _BINS)
-        total_n, total_s = int(n[-1]), int(s[-1])
-
-        def split(t: float) -> tuple[int, float, float]:
-            """Last bin at or below t, and the means below and above it."""
-            k = min(max(math.floor(t) + 255, 0), 510)
-            nk, sk = int(n[k]), int(s[k])
-            lo = sk / nk if nk else math.nan
-            hi = (total_s - sk) / (total_n - nk) if nk < total_n else math.nan
-            return k, lo, hi
-
-        def background(k: int) -> RedLevels:
-            """Mean and standard deviation of the bins up to k, no red."""
-            mean = int(s[k]) / int(n[k])
-            sq = float(np.dot(hist[: k + 1], _BINS_SQ[: k + 1]))
-            return RedLevels(mean, math.nan, math.sqrt(max(sq / int(n[k]) - mean * mean, 0.0)))
-
-        k, b, r1 = split(total_s / total_n)  # the mean lies between the two modes
-        for _ in range(cfg.isodata_iterations):
-            if math.isnan(b) or math.isnan(r1):
+        q = np.cumsum(hist * _BINS_SQ)
+        total_n, total_s = int(n[510]), int(s[510])
+        k = min(max(math.floor(total_s / total_n) + 255, 0), 510)  # between the modes
+        red = math.nan
+        for _ in range(cfg.isodata_iterations + 1):
+            nk = int(n[k])
+            if nk in (0, total_n):
                 break
-            k_next, b_next, r1_next = split((b + r1) / 2)
+            b = int(s[k]) / nk
+            r1 = (total_s - int(s[k])) / (total_n - nk)
+            k_next = min(max(math.floor((b + r1) / 2) + 255, 0), 510)
             if k_next == k:
+                if r1 - b >= cfg.min_contrast_dn:
+                    kc = min(math.floor(b + cfg.core_fraction * (r1 - b)) + 255, 510)
+                    n_core = total_n - int(n[kc])
+                    if n_core >= cfg.min_core_px:
+                        red = (total_s - int(s[kc])) / n_core
                 break
-            k, b, r1 = k_next, b_next, r1_next
-        if math.isnan(b) or math.isnan(r1) or r1 - b < cfg.min_contrast_dn:
-            return background(510)
-        kc = min(math.floor(b + cfg.core_fraction * (r1 - b)) + 255, 510)
-        n_core = total_n - int(n[kc])
-        if n_core < cfg.min_core_px:
-            return background(510)
-        red = (total_s - int(s[kc])) / n_core
-        bg = background(k)
-        return RedLevels(background=bg.background, red=red, noise=bg.noise)
+            k = k_next
+        if math.isnan(red):
+            k = 510  # no red: the whole histogram is background
+        nk = int(n[k])
+        mean = int(s[k]) / nk
+        var = max(float(q[k]) / nk - mean * mean, 0.0)
+        return RedLevels(background=mean, red=red, noise=math.sqrt(var))

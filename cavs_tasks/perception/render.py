@@ -219,6 +219,10 @@ class FingertipRenderer:
         self._red_f = self._lit(cfg.red_bgr)
         self._bg = _to_u8(self._bg_f)
         self._red = _to_u8(self._red_f)
+        # Column-major copies for blending edge columns: (W, H, 3), in [0, 255].
+        self._bg_cols = np.ascontiguousarray(self._bg.transpose(1, 0, 2), dtype=np.float32)
+        red_cols = np.ascontiguousarray(self._red.transpose(1, 0, 2), dtype=np.float32)
+        self._diff_cols = red_cols - self._bg_cols
         self._hl = np.asarray(cfg.highlight_bgr, dtype=np.float64)
         k = math.ceil(3 * cfg.highlight_sigma_px)
         r2 = np.arange(-k, k + 1, dtype=np.float64) ** 2
@@ -358,6 +362,8 @@ class FingertipRenderer:
         """Paint the red columns into ``frame`` in place, blending the edge columns."""
         r0, r1 = self._rows
         w = self.config.width_px
+        edges: list[int] = []
+        covers: list[float] = []
         for lo, hi in _merge(self.face_columns(d_mm)):
             lo, hi = max(lo, 0.0), min(hi, float(w))
             if hi <= lo:
@@ -365,14 +371,15 @@ class FingertipRenderer:
             first, last = math.ceil(lo), math.floor(hi)
             if first < last:
                 frame[r0:r1, first:last] = self._red[r0:r1, first:last]
-            for u in {math.floor(lo), last}:
-                if u >= w or (first <= u < last):
-                    continue
+            for u in sorted({math.floor(lo), last}):
                 cover = min(hi, u + 1.0) - max(lo, float(u))
-                if cover <= 0:
-                    continue
-                bg = self._bg_f[r0:r1, u]
-                frame[r0:r1, u] = _to_u8(bg + cover * (self._red_f[r0:r1, u] - bg))
+                if u < w and not first <= u < last and cover > 0:
+                    edges.append(u)
+                    covers.append(cover)
+        if edges:
+            c = np.asarray(covers, np.float32)[:, None, None]
+            cols = self._bg_cols[edges, r0:r1] + c * self._diff_cols[edges, r0:r1]
+            frame[r0:r1, edges] = (cols + 0.5).astype(np.uint8).transpose(1, 0, 2)
 
     def _add_highlights(self, frame: BgrImage) -> None:
         """Blend small Gaussian specular highlights into ``frame`` in place.
