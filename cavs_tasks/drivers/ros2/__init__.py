@@ -1,1 +1,59 @@
-"""The ROS 2 (rclpy) backend: the only package that imports rclpy and message types."""
+"""The ROS 2 (rclpy) backend: the only package that imports rclpy and message types.
+
+Importing this package imports nothing heavy: each name below loads its module
+(and rclpy with it) on first use, so ``cavs_tasks`` installs and runs without
+the ``ros2`` extra.
+
+- :class:`Ros2Backend` (``backend``): the robot over rclpy as a runner backend.
+- :class:`Ros2Config`, :func:`load_config` (``config``): names, QoS, joints, from YAML.
+- :func:`ros2_runner`, :func:`sim_node_main`, :func:`add_sim_node_arguments`
+  (``commands``): what the CLI calls.
+- :class:`SimNode` (``sim_node``): the simulator as ROS 2 nodes.
+- ``arm``, ``gripper``, ``cameras``, ``reporting``, ``services``, ``node``:
+  the parts of the backend; ``conversions``, ``qos``, ``profiles``: pure
+  message conversions, QoS profiles and Fast DDS XML profiles.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from cavs_tasks.drivers.ros2.backend import Ros2Backend
+    from cavs_tasks.drivers.ros2.commands import (
+        add_sim_node_arguments,
+        ros2_runner,
+        sim_node_main,
+    )
+    from cavs_tasks.drivers.ros2.config import Ros2Config, load_config
+    from cavs_tasks.drivers.ros2.sim_node import SimNode, SimNodeOptions
+
+__all__ = [
+    "Ros2Backend",
+    "Ros2Config",
+    "SimNode",
+    "SimNodeOptions",
+    "add_sim_node_arguments",
+    "load_config",
+    "ros2_runner",
+    "sim_node_main",
+]
+
+_MODULES = {
+    "Ros2Backend": "backend",
+    "Ros2Config": "config",
+    "load_config": "config",
+    "SimNode": "sim_node",
+    "SimNodeOptions": "sim_node",
+    "add_sim_node_arguments": "commands",
+    "ros2_runner": "commands",
+    "sim_node_main": "commands",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _MODULES.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{module}"), name)

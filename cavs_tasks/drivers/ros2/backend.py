@@ -1,0 +1,301 @@
+"""The ROS 2 robot as a runner backend: the drivers over rclpy, time, start-up and the referee.
+
+:class:`Ros2Backend` builds one node (its executor in its own thread) with the
+fingertip cameras, the gripper, the arm, the published status and the run's
+services, and bundles them as a :class:`~cavs_tasks.drivers.base.Robot`.
+It implements :class:`cavs_tasks.runtime.runner.Backend`:
+
+- ``advance_to(t)`` sleeps until the robot's clock (ROS time, or /clock with
+  ``clock.use_sim_time``) reads ``t``;
+- ``verdict()`` asks sim-node's referee (``/cavs_sim/verdict``) when that
+  service is offered, else returns None (a real robot has no referee).
+
+Start-up (:meth:`Ros2Backend.wait_ready`) waits, up to
+``startup_timeout_s``, for the first frame of each camera, the first arm and
+finger states and (sim time) the first clock message; whatever is missing
+raises :class:`~cavs_tasks.errors.StaleDataError` naming its topics.
+
+A stop requested on ``/cavs_tasks/stop`` becomes a fault of the attached
+friction loop at the next :meth:`Ros2Backend.advance_to`; the runner then
+stops the arm and holds the fingers at its next loop step (within one camera
+period). The runner has no other way to hear of an outside stop.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from types import TracebackType
+
+from rclpy.client import Client
+from std_srvs.srv import Trigger
+
+from cavs_tasks.drivers.base import FINGERS, Finger, Robot, Workspace
+from cavs_tasks.drivers.ros2.arm import Ros2Arm
+from cavs_tasks.drivers.ros2.cameras import Ros2Cameras
+from cavs_tasks.drivers.ros2.config import Ros2Config
+from cavs_tasks.drivers.ros2.gripper import Ros2Gripper
+from cavs_tasks.drivers.ros2.node import RosClock, RosSession
+from cavs_tasks.drivers.ros2.qos import qos_profile
+from cavs_tasks.drivers.ros2.reporting import StatusReporter
+from cavs_tasks.drivers.ros2.services import RunServices, TriggerOperator
+from cavs_tasks.drivers.ros2.sim_protocol import calibration_from_json, verdict_from_json
+from cavs_tasks.drivers.sim.referee import Verdict
+from cavs_tasks.errors import DriverError, StaleDataError
+from cavs_tasks.runtime.friction_loop import FrictionModeLoop, LoopFault
+
+__all__ = ["CLOCK_MISMATCH_S", "Ros2Backend"]
+
+#: A first frame whose stamp is further than this from the clock means the two
+#: use different time bases (sim time on one side only), s.
+CLOCK_MISMATCH_S = 60.0
+
+#: Poll period of the start-up wait, s (start-up only; the run never polls DDS).
+_READY_POLL_S = 0.01
+
+
+class Ros2Backend:
+    """The ROS 2 robot (or sim-node) as the runner's backend.
+
+    Args:
+        config: Names, QoS, limits and timeouts.
+        workspace: The box the TCP must stay in (the scene's).
+
+    Raises:
+        ConfigError: For a Fast DDS profile that is not shipped.
+    """
+
+    def __init__(self, config: Ros2Config, workspace: Workspace) -> None:
+        self.config = config
+        self.session = RosSession(config.node_name, config.fastdds_profile)
+        try:
+            self._build(config, workspace)
+        except BaseException:
+            self.session.close()
+            raise
+        self._loop: FrictionModeLoop | None = None
+        self._robot = Robot(
+            arm=self.arm, gripper=self.gripper, cameras=self.cameras, clock=self.clock
+        )
+
+    def _build(self, config: Ros2Config, workspace: Workspace) -> None:
+        session, qos = self.session, config.qos
+        states = qos_profile(qos.states, qos.depth)
+        commands = qos_profile(qos.commands, qos.depth)
+        self.clock = RosClock(session, config.clock.use_sim_time, config.clock.topic)
+        self.cameras = Ros2Cameras(
+            session,
+            {f: config.topics.per_finger("image", f) for f in FINGERS},
+            qos_profile(qos.images, qos.depth),
+            config.camera_rate_hz,
+            config.image_decode,
+            config.reporting.delivery_window_s,
+        )
+        self.gripper = Ros2Gripper(
+            session,
+            config.gripper,
+            config.topics.finger_commands,
+            config.topics.finger_states,
+            commands,
+            states,
+        )
+        self.arm = Ros2Arm(
+            session,
+            self.clock,
+            config.arm,
+            config.topics,
+            config.base_frame,
+            workspace,
+            states,
+            commands,
+        )
+        self.operator = TriggerOperator()
+        self.services = RunServices(
+            session, config.services, self.operator, started=not config.services.wait_for_start
+        )
+        self.reporter = StatusReporter(
+            session, self.clock, config, self.cameras, self.arm, self.gripper, self._counters
+        )
+        node = session.node
+        self._verdict_client = node.create_client(Trigger, config.services.sim_verdict)
+        self._calibration_client = node.create_client(Trigger, config.services.sim_calibration)
+
+    # -- Backend protocol -------------------------------------------------------------
+
+    @property
+    def robot(self) -> Robot:
+        """The robot bundle: arm, gripper, cameras and clock."""
+        return self._robot
+
+    def advance_to(self, t: float) -> None:
+        """Sleep until the robot's clock reads ``t``, s (turning a stop request into a fault)."""
+        self._apply_stop_request()
+        self.clock.sleep_until(t)
+
+    def verdict(self) -> Verdict | None:
+        """sim-node's verdict, or None without a referee (or if it does not answer).
+
+        Raises:
+            DriverError: If the referee answers with something that is not a verdict.
+        """
+        service = self.config.services.sim_verdict
+        if not self._verdict_client.service_is_ready():
+            return None
+        answer = self._call(self._verdict_client, service, wait_for_service=False)
+        return None if answer is None else verdict_from_json(answer, service)
+
+    # -- start-up -----------------------------------------------------------------------
+
+    def wait_ready(self, timeout_s: float | None = None) -> None:
+        """Wait for the first message of every input the run needs.
+
+        Args:
+            timeout_s: Longest wait, s (wall); ``startup_timeout_s`` by default.
+
+        Raises:
+            StaleDataError: Naming each topic that delivered nothing in time (and
+                how many publishers it has), or a camera whose first frame is
+                stamped on another time base than the clock.
+        """
+        timeout = self.config.startup_timeout_s if timeout_s is None else timeout_s
+        needs: dict[str, object] = {self.cameras.topic(f): f for f in FINGERS}
+        needs[self.arm.state_topic] = self.arm
+        needs[self.gripper.state_topic] = self.gripper
+        if self.clock.use_sim_time:
+            needs[self.clock.topic] = self.clock
+        deadline = time.monotonic() + timeout
+        while True:
+            missing = [topic for topic, what in needs.items() if not self._arrived(what)]
+            if not missing:
+                break
+            if time.monotonic() > deadline:
+                node = self.session.node
+                publishers = ", ".join(f"{t}: {node.count_publishers(t)}" for t in missing)
+                raise StaleDataError(
+                    " and ".join(missing),
+                    f"a first message within {timeout:g} s",
+                    "nothing",
+                    detail=f"publishers seen: {publishers}",
+                )
+            time.sleep(_READY_POLL_S)
+        self._check_time_base()
+
+    def _arrived(self, what: object) -> bool:
+        if isinstance(what, Finger):
+            return self.cameras.latest(what) is not None
+        if isinstance(what, Ros2Arm):
+            return what.has_state()
+        if isinstance(what, Ros2Gripper):
+            return what.state.get() is not None
+        return self.clock.has_time
+
+    def _check_time_base(self) -> None:
+        now = self.clock.now()
+        for f in FINGERS:
+            frame = self.cameras.latest(f)
+            if frame is not None and abs(now - frame.stamp) > CLOCK_MISMATCH_S:
+                raise StaleDataError(
+                    self.cameras.topic(f),
+                    f"frames stamped within {CLOCK_MISMATCH_S:g} s of the clock ({now:.3f} s)",
+                    frame.stamp,
+                    detail="one side uses sim time: set clock.use_sim_time to match "
+                    "sim-node's --time-scale",
+                )
+
+    def wait_for_start(self, timeout_s: float | None = None) -> bool:
+        """Block until ``/cavs_tasks/start`` is called (at once if the run need not wait).
+
+        Returns:
+            Whether the run may start (False on time-out or a stop request).
+        """
+        deadline = None if timeout_s is None else time.monotonic() + timeout_s
+        while not self.services.start_event.wait(timeout=0.1):
+            if self.services.stop_reason is not None:
+                return False
+            if deadline is not None and time.monotonic() > deadline:
+                return False
+        return self.services.stop_reason is None
+
+    def calibration(self) -> dict[Finger, float] | None:
+        """The SC reference area of each finger (px), from where ``calibration.source`` says.
+
+        ``sim``: sim-node's calibration service (required); ``auto``: that
+        service if it answers within the service timeout, else None; ``config``:
+        the config's ``reference_px``; ``none``: None (the tree calibrates).
+
+        Raises:
+            DriverError: If ``sim`` is chosen and the service does not answer
+                correctly; names the service.
+        """
+        settings = self.config.calibration
+        if settings.source == "config":
+            return dict(settings.reference_px or {})
+        if settings.source == "none":
+            return None
+        service = self.config.services.sim_calibration
+        answer = self._call(self._calibration_client, service, wait_for_service=True)
+        if answer is None:
+            if settings.source == "sim":
+                raise DriverError(
+                    service,
+                    f"an answer within {self.config.services.timeout_s:g} s",
+                    "none",
+                    detail="is sim-node running in this ROS domain?",
+                )
+            self.session.logger.info(f"no calibration from {service}: the tree must calibrate")
+            return None
+        return calibration_from_json(answer, service)
+
+    def _call(self, client: Client, service: str, *, wait_for_service: bool) -> str | None:
+        """Call a Trigger service; its message, or None if it does not answer in time."""
+        timeout = self.config.services.timeout_s
+        if wait_for_service and not client.wait_for_service(timeout_sec=timeout):
+            return None
+        future = client.call_async(Trigger.Request())
+        done = threading.Event()
+        future.add_done_callback(lambda _: done.set())  # type: ignore[no-untyped-call]
+        if not done.wait(timeout):
+            client.remove_pending_request(future)
+            return None
+        response = future.result()  # type: ignore[no-untyped-call]
+        if response is None or not response.success:
+            raise DriverError(service, "a successful answer", getattr(response, "message", None))
+        message: str = response.message
+        return message
+
+    # -- run control ----------------------------------------------------------------------
+
+    def attach(self, loop: FrictionModeLoop, deadband: float) -> None:
+        """Report ``loop``'s states and let a stop request fault it."""
+        self._loop = loop
+        self.reporter.attach(loop, deadband)
+
+    def _apply_stop_request(self) -> None:
+        reason = self.services.stop_reason
+        loop = self._loop
+        if reason is not None and loop is not None and loop.fault is None:
+            # LoopFault names a finger; a stop request concerns both: the first stands for them.
+            loop.fault = LoopFault(FINGERS[0], reason)
+            loop.hold()
+
+    def _counters(self) -> dict[str, object]:
+        return {
+            "clock_ticks": self.clock.ticks,
+            "stop_requested": self.services.stop_reason or "no",
+            "operator_pending": self.operator.pending or "none",
+        }
+
+    def close(self) -> None:
+        """Shut the node and its executor down. Idempotent."""
+        self.session.close()
+
+    def __enter__(self) -> Ros2Backend:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        value: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.close()

@@ -1,0 +1,177 @@
+"""The fingertip cameras over ROS 2: the newest sensor_msgs/Image of each, as a Frame.
+
+Each camera is one keep-last subscription (depth 1 by default). Its callback
+converts the image (:mod:`~cavs_tasks.drivers.ros2.conversions`: bgr8, rgb8
+and mono8, row ``step`` padding honoured) and keeps it as the camera's newest
+frame; the friction loop reads it once per camera period and never waits.
+A frame's stamp is its header stamp in seconds on the ROS clock; its ``seq``
+counts the frames this camera accepted, so the loop's skipped-frame count is
+the frames that arrived but were overtaken before it looked.
+
+A malformed image (unknown encoding, zero size, ``step`` shorter than a row,
+data length other than height x step) is rejected: it is counted, its reason
+kept for ``/diagnostics``, and the newest good frame stays as it was.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import Image
+
+from cavs_tasks.drivers.base import FINGERS, Finger, Frame
+from cavs_tasks.drivers.ros2.conversions import image_from_cdr, image_from_msg, time_from_msg
+from cavs_tasks.drivers.ros2.node import RosSession
+
+__all__ = ["CameraStats", "Ros2Cameras"]
+
+
+@dataclass(frozen=True)
+class CameraStats:
+    """What one camera's subscription has seen.
+
+    Args:
+        topic: The image topic.
+        accepted: Frames accepted.
+        rejected: Malformed images rejected.
+        last_rejection: Why the last one was rejected ("" if none was).
+        delivery_rate_hz: Frames accepted per wall second over the delivery window.
+        newest_stamp: Stamp of the newest frame, s (NaN before the first).
+    """
+
+    topic: str
+    accepted: int
+    rejected: int
+    last_rejection: str
+    delivery_rate_hz: float
+    newest_stamp: float
+
+
+class _Camera:
+    """The newest frame of one camera, and its counters, behind one lock."""
+
+    def __init__(self, topic: str, window_s: float) -> None:
+        self.topic = topic
+        self.lock = threading.Lock()
+        self.frame: Frame | None = None
+        self.accepted = 0
+        self.rejected = 0
+        self.last_rejection = ""
+        self.arrivals: deque[float] = deque()
+        self.window_s = window_s
+
+    def accept(self, image: Frame) -> None:
+        now = time.monotonic()
+        with self.lock:
+            self.frame = image
+            self.accepted += 1
+            self.arrivals.append(now)
+            self._prune(now)
+
+    def reject(self, reason: str) -> None:
+        with self.lock:
+            self.rejected += 1
+            self.last_rejection = reason
+
+    def _prune(self, now: float) -> None:
+        while self.arrivals and self.arrivals[0] < now - self.window_s:
+            self.arrivals.popleft()
+
+    def stats(self) -> CameraStats:
+        now = time.monotonic()
+        with self.lock:
+            self._prune(now)
+            return CameraStats(
+                topic=self.topic,
+                accepted=self.accepted,
+                rejected=self.rejected,
+                last_rejection=self.last_rejection,
+                delivery_rate_hz=len(self.arrivals) / self.window_s,
+                newest_stamp=self.frame.stamp if self.frame is not None else math.nan,
+            )
+
+
+class Ros2Cameras:
+    """Implements :class:`cavs_tasks.drivers.base.FingertipCameras` over sensor_msgs/Image.
+
+    Args:
+        session: The node that subscribes.
+        topics: The image topic of each finger.
+        qos: The subscriptions' QoS (keep-last; the config's ``qos.images``).
+        rate_hz: The cameras' nominal rate, Hz (the loop's period).
+        decode: ``cdr`` to read the serialized bytes (no message object, bgr8
+            pixels not copied) or ``message`` for sensor_msgs/Image objects.
+        window_s: Window of the delivery-rate count, s (wall).
+    """
+
+    def __init__(
+        self,
+        session: RosSession,
+        topics: Mapping[Finger, str],
+        qos: QoSProfile,
+        rate_hz: float,
+        decode: str = "cdr",
+        window_s: float = 2.0,
+    ) -> None:
+        self._rate_hz = rate_hz
+        self._cameras = {f: _Camera(topics[f], window_s) for f in FINGERS}
+        for f in FINGERS:
+            topic = topics[f]
+            if decode == "cdr":
+                callback = session.guard(topic, self._cdr_callback(f))
+                session.node.create_subscription(Image, topic, callback, qos, raw=True)
+            else:
+                callback = session.guard(topic, self._message_callback(f))
+                session.node.create_subscription(Image, topic, callback, qos)
+
+    def _cdr_callback(self, finger: Finger) -> Callable[[bytes], None]:
+        camera = self._cameras[finger]
+
+        def on_image(data: bytes) -> None:
+            try:
+                stamped = image_from_cdr(data)
+            except ValueError as exc:  # FrameError, or a frame_id that is not UTF-8
+                camera.reject(str(exc))
+                return
+            camera.accept(Frame(image=stamped.image, stamp=stamped.stamp, seq=camera.accepted + 1))
+
+        return on_image
+
+    def _message_callback(self, finger: Finger) -> Callable[[Image], None]:
+        camera = self._cameras[finger]
+
+        def on_image(msg: Image) -> None:
+            try:
+                image = image_from_msg(msg)
+            except ValueError as exc:  # FrameError
+                camera.reject(str(exc))
+                return
+            stamp = time_from_msg(msg.header.stamp)
+            camera.accept(Frame(image=image, stamp=stamp, seq=camera.accepted + 1))
+
+        return on_image
+
+    @property
+    def rate_hz(self) -> float:
+        """Nominal frame rate, Hz."""
+        return self._rate_hz
+
+    def latest(self, finger: Finger) -> Frame | None:
+        """The newest accepted frame of ``finger``'s camera, or None before the first."""
+        camera = self._cameras[finger]
+        with camera.lock:
+            return camera.frame
+
+    def topic(self, finger: Finger) -> str:
+        """The image topic of ``finger``'s camera."""
+        return self._cameras[finger].topic
+
+    def stats(self, finger: Finger) -> CameraStats:
+        """Counters of ``finger``'s camera."""
+        return self._cameras[finger].stats()

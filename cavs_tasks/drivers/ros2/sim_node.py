@@ -1,0 +1,513 @@
+"""``cavs-tasks sim-node``: the simulator as ROS 2 nodes, speaking what a real robot speaks.
+
+One node (``cavs_sim``) wraps a :class:`~cavs_tasks.drivers.sim.SimWorld`:
+
+Published (names and QoS from the same config file as the backend's):
+
+- ``/fingertip/{left,right}/image_raw``: each camera frame, bgr8, stamped with
+  its capture time (``--no-camera`` silences one, as if unplugged);
+- ``/joint_states``: the UR joints, from the UR5 IK of the simulated TCP (with
+  the config's ``tool_z_m``), each solution the one nearest the previous (the
+  first: nearest ``sim_node.reference_joints_rad``), at ``state_rate_hz``;
+- ``/tcp_pose_broadcaster/pose``: the TCP pose in the base frame;
+- ``/gripper/joint_states``: the finger positions, by the configured names;
+- ``/clock`` in sim time (see below).
+
+Accepted, as a robot would:
+
+- ``trajectory_msgs/JointTrajectory``: forward kinematics of each point gives
+  Cartesian waypoints for ``SimArm.move_along``, at the fastest linear speed
+  between neighbouring points (clamped to the arm's limit; the simulated arm
+  keeps one speed along a motion). An empty trajectory stops the arm.
+- ``geometry_msgs/PoseStamped`` (frame: the base): a Cartesian target,
+  approached at the arm's speed limit (``SimArm.move_to``).
+- ``std_msgs/Float64MultiArray`` ``[left_m, right_m]``: finger targets for
+  ``SimGripper.command_positions``; one outside the travel is refused and
+  counted (the referee reports it), and the node carries on.
+
+Services (std_srvs/Trigger, JSON in the message): ``/cavs_sim/verdict``, the
+referee's verdict of the run so far, and ``/cavs_sim/calibration``, each
+finger's SC reference red area (the camera held at d_SC, measured with the
+default :class:`~cavs_tasks.perception.detector.RedAreaDetector`, as
+:func:`~cavs_tasks.runtime.session.sim_calibration` does in-process).
+
+Time: the world steps in the calling thread, paced to the wall clock. At
+``--time-scale 1`` (the default) it runs in real time and stamps everything
+with the system clock (start time + sim time), like a real robot; clients use
+the system clock. With ``--time-scale S`` (S != 1) or ``--sim-time`` it runs
+S times faster than real time, publishes ``/clock`` from sim time 0 at every
+physics step, and stamps with sim time; clients must set
+``clock.use_sim_time: true``. If the machine cannot keep up, sim time simply
+falls behind the scale.
+
+Commands arrive in the executor's thread and are queued; the world applies
+them between physics steps, so it is only ever touched by one thread.
+SIGINT and SIGTERM end the loop, and the node shuts down cleanly.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import math
+import signal
+import sys
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from types import FrameType
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from geometry_msgs.msg import PoseStamped
+from rosgraph_msgs.msg import Clock as ClockMsg  # type: ignore[import-untyped]
+from sensor_msgs.msg import Image, JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
+
+from cavs_tasks.drivers.base import FINGERS, Finger, Pose
+from cavs_tasks.drivers.ros2.config import Ros2Config, load_config
+from cavs_tasks.drivers.ros2.conversions import (
+    finger_command_from_msg,
+    image_to_cdr,
+    joint_state_to_msg,
+    joint_trajectory_from_msg,
+    pose_stamped_from_msg,
+    pose_stamped_to_msg,
+    time_to_msg,
+)
+from cavs_tasks.drivers.ros2.node import RosSession
+from cavs_tasks.drivers.ros2.qos import qos_profile
+from cavs_tasks.drivers.ros2.sim_protocol import calibration_to_json, verdict_to_json
+from cavs_tasks.drivers.sim import ArmLimits, CameraSettings, GripperSettings, SimConfig, SimWorld
+from cavs_tasks.errors import CavsError, ConfigError
+from cavs_tasks.kinematics import UR5, forward_pose, inverse, nearest, unwrap_near
+from cavs_tasks.perception.detector import RedAreaDetector
+from cavs_tasks.runtime.session import sim_calibration
+from cavs_tasks.scene import load_scene
+
+__all__ = [
+    "SUMMARY",
+    "SimCounters",
+    "SimNode",
+    "SimNodeOptions",
+    "main",
+    "options_from_args",
+    "run_sim_node",
+]
+
+SUMMARY = "The simulator as ROS 2 nodes, speaking what a real robot speaks."
+
+#: Slowest speed a joint trajectory is replayed at, m/s: a hold point a hair away
+#: from the TCP still needs a positive speed (SimArm refuses 0).
+MIN_REPLAY_SPEED_M_S = 1e-3
+
+#: How long a service callback waits for the physics thread to answer, s.
+_ANSWER_TIMEOUT_S = 2.0
+
+
+@dataclass(frozen=True)
+class SimNodeOptions:
+    """What ``cavs-tasks sim-node`` is asked to run.
+
+    Args:
+        config: The ROS 2 config (names, QoS, joints, limits).
+        scene_file: A scene YAML (None: the packaged Fig. 10 plate).
+        seed: The simulator's seed.
+        time_scale: Sim seconds per wall second (> 0).
+        sim_time: Publish /clock and stamp in sim time (forced when time_scale != 1).
+        state_rate_hz: Rate of the joint, TCP and finger states, sim Hz (None: config).
+        width: Camera width, px.
+        height: Camera height, px.
+        duration_s: Stop after this much sim time, s (None: run until signalled).
+        cameras_off: Cameras that publish nothing (an unplugged camera, for tests).
+    """
+
+    config: Ros2Config
+    scene_file: str | None = None
+    seed: int = 0
+    time_scale: float = 1.0
+    sim_time: bool = False
+    state_rate_hz: float | None = None
+    width: int = 320
+    height: int = 240
+    duration_s: float | None = None
+    cameras_off: tuple[Finger, ...] = ()
+
+    @property
+    def uses_sim_time(self) -> bool:
+        """Whether /clock is published and stamps are sim time."""
+        return self.sim_time or self.time_scale != 1.0
+
+
+@dataclass
+class _Request:
+    """A service call waiting for the physics thread."""
+
+    done: threading.Event = field(default_factory=threading.Event)
+    answer: str = ""
+
+
+@dataclass
+class SimCounters:
+    """What sim-node received and did with it."""
+
+    trajectories: int = 0
+    targets: int = 0
+    finger_commands: int = 0
+    refused: int = 0
+    malformed: int = 0
+    ik_failures: int = 0
+    last_refusal: str = ""
+
+
+class SimNode:
+    """The simulator as a ROS 2 node (see the module docstring).
+
+    Args:
+        options: What to run.
+    """
+
+    def __init__(self, options: SimNodeOptions) -> None:
+        cfg = options.config
+        self.options = options
+        self.config = cfg
+        self.world = SimWorld(load_scene(options.scene_file), _sim_config(options))
+        self.counters = SimCounters()
+        self._queue: deque[Callable[[], None]] = deque()
+        self._stamp0 = 0.0
+        self._sim_time = options.uses_sim_time
+        self._dh = UR5
+        self._joints = np.asarray(cfg.sim_node.reference_joints_rad, dtype=np.float64)
+        self._joints_pose: Pose | None = None
+        self._running = threading.Event()
+        self._publishing = tuple(f for f in FINGERS if f not in options.cameras_off)
+        self._calibration = calibration_to_json(
+            sim_calibration(self.world, RedAreaDetector()), self.world.config.geometry.d_sc_mm
+        )
+        self.session = RosSession(cfg.sim_node.node_name, cfg.fastdds_profile)
+        try:
+            self._endpoints()
+        except BaseException:
+            self.session.close()
+            raise
+
+    def _endpoints(self) -> None:
+        cfg, session = self.config, self.session
+        node, topics, qos = session.node, cfg.topics, cfg.qos
+        images = qos_profile(qos.images, qos.depth)
+        states = qos_profile(qos.states, qos.depth)
+        commands = qos_profile(qos.commands, qos.depth)
+        self._image_pubs = {
+            f: node.create_publisher(Image, topics.per_finger("image", f), images)
+            for f in self._publishing
+        }
+        self._joint_pub = node.create_publisher(JointState, topics.joint_states, states)
+        self._tcp_pub = node.create_publisher(PoseStamped, topics.tcp_pose, states)
+        self._finger_pub = node.create_publisher(JointState, topics.finger_states, states)
+        self._clock_pub = (
+            node.create_publisher(ClockMsg, cfg.clock.topic, qos_profile("reliable"))
+            if self._sim_time
+            else None
+        )
+        node.create_subscription(
+            JointTrajectory,
+            topics.joint_trajectory,
+            session.guard(topics.joint_trajectory, self._on_trajectory),
+            commands,
+        )
+        node.create_subscription(
+            PoseStamped,
+            topics.cartesian_target,
+            session.guard(topics.cartesian_target, self._on_target),
+            commands,
+        )
+        node.create_subscription(
+            Float64MultiArray,
+            topics.finger_commands,
+            session.guard(topics.finger_commands, self._on_fingers),
+            commands,
+        )
+        node.create_service(Trigger, cfg.services.sim_verdict, self._on_verdict)
+        node.create_service(Trigger, cfg.services.sim_calibration, self._on_calibration)
+
+    # -- commands (executor thread: parse, then queue for the physics thread) ---------
+
+    def _malformed(self, what: str, exc: Exception) -> None:
+        self.counters.malformed += 1
+        self.session.logger.warning(f"ignored a malformed {what}: {exc}")
+
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        names = self.config.arm.joint_names
+        try:
+            got, points = joint_trajectory_from_msg(msg)
+            order = [got.index(n) for n in names] if points else []
+        except (CavsError, ValueError) as exc:
+            self._malformed("joint trajectory", exc)
+            return
+        self.counters.trajectories += 1
+        tool = self.config.arm.tool_z_m
+        poses = [forward_pose([p.positions[i] for i in order], self._dh, tool) for p in points]
+        times = [p.time_from_start for p in points]
+        self._queue.append(lambda: self._replay(poses, times))
+
+    def _on_target(self, msg: PoseStamped) -> None:
+        try:
+            stamped = pose_stamped_from_msg(msg)
+        except CavsError as exc:
+            self._malformed("Cartesian target", exc)
+            return
+        if stamped.frame_id not in ("", self.config.base_frame):
+            self._malformed(
+                "Cartesian target",
+                ValueError(f"frame {stamped.frame_id!r}, not {self.config.base_frame!r}"),
+            )
+            return
+        self.counters.targets += 1
+        speed = self.world.config.arm.max_speed_m_s
+        self._queue.append(
+            lambda: self._guarded(lambda: self.world.arm.move_to(stamped.pose, speed))
+        )
+
+    def _on_fingers(self, msg: Float64MultiArray) -> None:
+        try:
+            targets = finger_command_from_msg(msg)
+        except CavsError as exc:
+            self._malformed("finger command", exc)
+            return
+        self.counters.finger_commands += 1
+        self._queue.append(
+            lambda: self._guarded(lambda: self.world.gripper.command_positions(targets))
+        )
+
+    def _ask(self, answer: Callable[[], str]) -> str | None:
+        request = _Request()
+
+        def work() -> None:
+            request.answer = answer()
+            request.done.set()
+
+        self._queue.append(work)
+        return request.answer if request.done.wait(_ANSWER_TIMEOUT_S) else None
+
+    def _on_verdict(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        answer = None
+        if self._running.is_set():
+            answer = self._ask(lambda: verdict_to_json(self.world.verdict()))
+        response.success = answer is not None
+        response.message = answer if answer is not None else "the simulation is not running"
+        return response
+
+    def _on_calibration(
+        self, request: Trigger.Request, response: Trigger.Response
+    ) -> Trigger.Response:
+        response.success, response.message = True, self._calibration
+        return response
+
+    # -- physics thread -----------------------------------------------------------------
+
+    def _guarded(self, command: Callable[[], None]) -> None:
+        """Run a command on the world; a refusal is counted and logged, never raised."""
+        try:
+            command()
+        except CavsError as exc:  # SafetyLimitError: the world has counted it for the referee
+            self.counters.refused += 1
+            self.counters.last_refusal = str(exc)
+            self.session.logger.warning(f"refused: {exc}")
+
+    def _replay(self, poses: list[Pose], times: list[float]) -> None:
+        arm = self.world.arm
+        if not poses:
+            arm.stop()
+            return
+        limit = self.world.config.arm.max_speed_m_s
+        speed = MIN_REPLAY_SPEED_M_S
+        previous, t_prev = arm.pose(), 0.0
+        for pose, t in zip(poses, times, strict=True):
+            dt = t - t_prev
+            step = math.dist(previous.position, pose.position)
+            speed = max(speed, step / dt if dt > 0 else limit)
+            previous, t_prev = pose, t
+        self._guarded(lambda: arm.move_along(poses, min(speed, limit)))
+
+    def _stamp(self, t: float) -> float:
+        return self._stamp0 + t
+
+    def _publish(self, t: float, last_seq: dict[Finger, int], states_due: bool) -> None:
+        stamp = self._stamp(t)
+        if self._clock_pub is not None:
+            self._clock_pub.publish(ClockMsg(clock=time_to_msg(stamp)))
+        for f in self._publishing:
+            frame = self.world.cameras.latest(f)
+            if frame is not None and frame.seq != last_seq[f]:
+                last_seq[f] = frame.seq
+                data = image_to_cdr(frame.image, self._stamp(frame.stamp), f"fingertip_{f.value}")
+                self._image_pubs[f].publish(data)
+        if not states_due:
+            return
+        pose = self.world.arm.pose()
+        self._tcp_pub.publish(pose_stamped_to_msg(pose, stamp, self.config.base_frame))
+        names = self.config.arm.joint_names
+        joints = self._arm_joints(pose)
+        msg = joint_state_to_msg(dict(zip(names, (float(q) for q in joints), strict=True)), stamp)
+        self._joint_pub.publish(msg)
+        fingers = self.world.gripper.positions()
+        finger_names = self.config.gripper.joint_names
+        self._finger_pub.publish(
+            joint_state_to_msg({finger_names[f]: fingers[f] for f in FINGERS}, stamp)
+        )
+
+    def _arm_joints(self, pose: Pose) -> npt.NDArray[np.float64]:
+        """The UR joints of ``pose``: the IK solution nearest the previous one."""
+        if pose == self._joints_pose:
+            return self._joints
+        try:
+            solutions = inverse(
+                pose, self._dh, self.config.arm.tool_z_m, singular_theta6=float(self._joints[5])
+            )
+        except CavsError as exc:
+            self.counters.ik_failures += 1
+            if self.counters.ik_failures == 1:
+                self.session.logger.error(f"joint states frozen: {exc}")
+            return self._joints
+        self._joints = unwrap_near(nearest(solutions, self._joints), self._joints)
+        self._joints_pose = pose
+        return self._joints
+
+    def run(self, stop: threading.Event) -> None:
+        """Step and publish, paced to the wall clock, until ``stop`` is set (or the duration)."""
+        world, opts = self.world, self.options
+        self._stamp0 = 0.0 if self._sim_time else time.time()
+        state_period = 1.0 / (opts.state_rate_hz or self.config.sim_node.state_rate_hz)
+        last_seq = {f: -1 for f in FINGERS}
+        next_state = 0.0
+        wall0 = time.monotonic()
+        self._running.set()
+        self.session.logger.info(
+            f"sim-node running: time scale {opts.time_scale:g}, "
+            f"{'sim time on ' + self.config.clock.topic if self._sim_time else 'system time'}"
+        )
+        self._publish(0.0, last_seq, True)
+        try:
+            while not stop.is_set():
+                while self._queue:
+                    self._queue.popleft()()
+                world.step()
+                t = world.clock.t
+                due = t + 1e-9 >= next_state
+                if due:
+                    next_state += state_period
+                self._publish(t, last_seq, due)
+                if opts.duration_s is not None and t >= opts.duration_s:
+                    break
+                delay = wall0 + t / opts.time_scale - time.monotonic()
+                if delay > 0:
+                    stop.wait(delay)
+        finally:
+            self._running.clear()
+            while self._queue:  # answer waiting service calls rather than leave them hanging
+                with contextlib.suppress(Exception):
+                    self._queue.popleft()()
+
+    def close(self) -> None:
+        """Shut the node down. Idempotent."""
+        self.session.close()
+
+
+def _sim_config(options: SimNodeOptions) -> SimConfig:
+    cfg = options.config
+    base = SimConfig()
+    return SimConfig(
+        seed=options.seed,
+        arm=ArmLimits(
+            max_speed_m_s=cfg.arm.max_speed_m_s,
+            max_accel_m_s2=base.arm.max_accel_m_s2,
+            max_angular_speed_rad_s=cfg.arm.max_angular_speed_rad_s,
+        ),
+        gripper=GripperSettings(
+            min_m=cfg.gripper.min_m,
+            max_m=cfg.gripper.max_m,
+            speed_m_s=base.gripper.speed_m_s,
+            initial_m=base.gripper.initial_m,
+        ),
+        camera=CameraSettings(
+            width=options.width,
+            height=options.height,
+            rate_hz=cfg.camera_rate_hz,
+            noise_sigma=base.camera.noise_sigma,
+        ),
+    )
+
+
+def options_from_args(args: argparse.Namespace) -> SimNodeOptions:
+    """The :class:`SimNodeOptions` of parsed ``sim-node`` arguments.
+
+    Raises:
+        ConfigError: For a bad config file, time scale, rate or camera size.
+    """
+    if not (math.isfinite(args.time_scale) and 0.0 < args.time_scale <= 100.0):
+        raise ConfigError("--time-scale", "a factor in (0, 100]", args.time_scale)
+    if args.state_rate is not None and not (0.0 < args.state_rate <= 1000.0):
+        raise ConfigError("--state-rate", "a rate in (0, 1000] Hz", args.state_rate)
+    if args.duration is not None and not args.duration > 0.0:
+        raise ConfigError("--duration", "a positive number of seconds", args.duration)
+    try:
+        width, height = (int(v) for v in str(args.camera_size).lower().split("x"))
+    except ValueError:
+        raise ConfigError(
+            "--camera-size", "WIDTHxHEIGHT in px, e.g. 640x480", args.camera_size
+        ) from None
+    return SimNodeOptions(
+        config=load_config(args.config),
+        scene_file=args.scene,
+        seed=args.seed,
+        time_scale=args.time_scale,
+        sim_time=args.sim_time,
+        state_rate_hz=args.state_rate,
+        width=width,
+        height=height,
+        duration_s=args.duration,
+        cameras_off=tuple(Finger(f) for f in args.no_camera or ()),
+    )
+
+
+def run_sim_node(options: SimNodeOptions) -> int:
+    """Run sim-node until SIGINT or SIGTERM (or the duration); 0 on a clean end."""
+    stop = threading.Event()
+
+    def on_signal(signum: int, frame: FrameType | None) -> None:
+        stop.set()
+
+    previous: dict[signal.Signals, Any] = {}
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        previous[signum] = signal.signal(signum, on_signal)
+    node = SimNode(options)
+    try:
+        node.run(stop)
+    finally:
+        node.close()
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m cavs_tasks.drivers.ros2.sim_node [options]``."""
+    from cavs_tasks.drivers.ros2.commands import add_sim_node_arguments
+
+    parser = argparse.ArgumentParser(prog="cavs-tasks sim-node", description=SUMMARY)
+    add_sim_node_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return run_sim_node(options_from_args(args))
+    except CavsError as exc:
+        print(f"cavs-tasks sim-node: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

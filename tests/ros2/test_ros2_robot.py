@@ -1,0 +1,500 @@
+"""The ROS 2 robot over real DDS, against a scripted robot in another node (no simulator).
+
+Each test has its own domain. A :class:`FakeRobot` stands where the UR driver and the
+gripper controller would be; the backend under test is the real one.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from ros2_helpers import (
+    FakeRobot,
+    call_trigger,
+    isolate_domain,
+    observer,
+    record,
+    wait_for,
+    write_config,
+)
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Image
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory
+
+from cavs_tasks.drivers.base import FINGERS, Finger, MotionState, Pose
+from cavs_tasks.drivers.ros2.backend import Ros2Backend
+from cavs_tasks.drivers.ros2.config import Ros2Config, load_config
+from cavs_tasks.drivers.ros2.conversions import (
+    duration_from_msg,
+    image_to_msg,
+    time_to_msg,
+)
+from cavs_tasks.drivers.ros2.qos import qos_profile
+from cavs_tasks.errors import SafetyLimitError, StaleDataError
+from cavs_tasks.kinematics import forward_pose, inverse, nearest
+from cavs_tasks.model.geometry import CavsGeometry
+from cavs_tasks.runtime.session import friction_loop_for
+from cavs_tasks.scene import load_scene
+
+pytestmark = [pytest.mark.ros2, pytest.mark.timeout(60)]
+
+SCENE = load_scene()
+HOME = SCENE.poses["home"]
+FINGER_STATE = {Finger.LEFT: 0.010, Finger.RIGHT: 0.011}
+
+
+@pytest.fixture(autouse=True)
+def _domain(monkeypatch: pytest.MonkeyPatch) -> int:
+    return isolate_domain(monkeypatch)
+
+
+@pytest.fixture
+def make_backend(tmp_path: Path) -> Iterator[Any]:
+    """``make_backend(overrides) -> (backend, config)``; every backend is closed afterwards."""
+    made: list[Ros2Backend] = []
+
+    def make(overrides: dict[str, Any] | None = None) -> tuple[Ros2Backend, Ros2Config]:
+        settings: dict[str, Any] = {"reporting": {"diagnostics_period_s": 0.1}}
+        for key, value in (overrides or {}).items():
+            settings[key] = {**settings.get(key, {}), **value}
+        config = load_config(write_config(tmp_path / f"ros{len(made)}.yaml", settings))
+        backend = Ros2Backend(config, SCENE.workspace)
+        made.append(backend)
+        return backend, config
+
+    yield make
+    for backend in made:
+        backend.close()
+
+
+@pytest.fixture
+def peer() -> Iterator[Any]:
+    """The other side of the wire: a node of the test in the same domain."""
+    with observer() as session:
+        yield session
+
+
+def home_joints(config: Ros2Config) -> np.ndarray:
+    solutions = inverse(HOME, tool_z_m=config.arm.tool_z_m)
+    return nearest(solutions, config.sim_node.reference_joints_rad)
+
+
+# -- cameras -------------------------------------------------------------------------------
+
+
+def padded_bgr8(image: np.ndarray, stamp: float, pad: int) -> Image:
+    """A bgr8 Image whose rows carry ``pad`` bytes of 0xAB after the pixels."""
+    h, w, _ = image.shape
+    rows = np.full((h, w * 3 + pad), 0xAB, dtype=np.uint8)
+    rows[:, : w * 3] = image.reshape(h, w * 3)
+    msg = image_to_msg(image, stamp, "fingertip_left")
+    msg.step = w * 3 + pad
+    msg.data = rows.tobytes()
+    return msg
+
+
+@pytest.mark.parametrize("decode", ["cdr", "message"])
+def test_bgr8_rgb8_and_mono8_frames_become_the_newest_bgr_frame(
+    make_backend: Any, peer: Any, decode: str
+) -> None:
+    backend, config = make_backend({"cameras": {"decode": decode}})
+    topic = config.topics.per_finger("image", Finger.LEFT)
+    pub = peer.node.create_publisher(Image, topic, qos_profile("reliable"))
+    assert wait_for(lambda: pub.get_subscription_count() > 0, 10.0)
+    rng = np.random.default_rng(5)
+    bgr = rng.integers(0, 256, (6, 5, 3), dtype=np.uint8)
+    gray = rng.integers(0, 256, (6, 5), dtype=np.uint8)
+    cases = [
+        (padded_bgr8(bgr, 12.25, pad=7), bgr, 12.25),
+        (image_to_msg(bgr, 13.5, "fingertip_left", "rgb8"), bgr, 13.5),
+        (image_to_msg(gray, 14.75, "fingertip_left", "mono8"), np.dstack([gray] * 3), 14.75),
+    ]
+    for seq, (msg, expected, stamp) in enumerate(cases, start=1):
+        pub.publish(msg)
+        assert wait_for(lambda n=seq: backend.cameras.stats(Finger.LEFT).accepted == n, 5.0)
+        frame = backend.cameras.latest(Finger.LEFT)
+        assert frame is not None
+        assert frame.seq == seq
+        assert frame.stamp == pytest.approx(stamp, abs=1e-9)
+        assert frame.image.shape == (6, 5, 3)
+        np.testing.assert_array_equal(frame.image, expected)
+    assert backend.cameras.latest(Finger.RIGHT) is None
+    assert backend.cameras.stats(Finger.LEFT).rejected == 0
+
+
+def camera_status(msg: DiagnosticArray, finger: Finger) -> dict[str, str] | None:
+    for status in msg.status:
+        if status.name.endswith(f"{finger.value} fingertip camera"):
+            return {
+                "level": status.level,
+                "message": status.message,
+                **{kv.key: kv.value for kv in status.values},
+            }
+    return None
+
+
+def test_malformed_images_are_rejected_counted_in_diagnostics_and_do_not_crash(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, config = make_backend()
+    topic = config.topics.per_finger("image", Finger.LEFT)
+    diagnostics = record(peer, DiagnosticArray, config.topics.diagnostics)
+    pub = peer.node.create_publisher(Image, topic, qos_profile("reliable"))
+    assert wait_for(lambda: pub.get_subscription_count() > 0, 10.0)
+    good = np.full((4, 4, 3), 90, dtype=np.uint8)
+    stats = lambda: backend.cameras.stats(Finger.LEFT)  # noqa: E731
+
+    pub.publish(image_to_msg(good, 1.0, "fingertip_left"))
+    assert wait_for(lambda: stats().accepted == 1, 5.0)
+
+    wrong_encoding = image_to_msg(good, 2.0, "fingertip_left")
+    wrong_encoding.encoding = "yuv422"
+    pub.publish(wrong_encoding)
+    assert wait_for(lambda: stats().rejected == 1, 5.0)
+    assert "image.encoding" in stats().last_rejection
+
+    short = image_to_msg(good, 3.0, "fingertip_left")
+    short.data = bytes(4 * 4 * 3 - 5)  # not height x step
+    pub.publish(short)
+    assert wait_for(lambda: stats().rejected == 2, 5.0)
+    assert "image.data" in stats().last_rejection
+    assert "48" in stats().last_rejection  # the length expected
+
+    frame = backend.cameras.latest(Finger.LEFT)
+    assert frame is not None and frame.stamp == 1.0 and frame.seq == 1
+
+    def reported() -> bool:
+        for msg in diagnostics.all():
+            status = camera_status(msg, Finger.LEFT)
+            if status is not None and status["frames_rejected"] == "2":
+                return True
+        return False
+
+    assert wait_for(reported, 5.0)
+    status = next(
+        s
+        for m in diagnostics.all()
+        if (s := camera_status(m, Finger.LEFT)) and s["frames_rejected"] == "2"
+    )
+    assert "image.data" in status["last_rejection"]
+    assert status["frames_accepted"] == "1"
+    assert status["topic"] == topic
+    assert {"frame_age_s", "delivery_rate_hz"} <= set(status)
+    # The right camera has seen nothing: an error, said so.
+    right = camera_status(diagnostics.all()[-1], Finger.RIGHT)
+    assert right is not None and right["level"] == DiagnosticStatus.ERROR
+    assert right["message"] == "no frame yet"
+
+    pub.publish(image_to_msg(good, 4.0, "fingertip_left"))
+    assert wait_for(lambda: stats().accepted == 2, 5.0)
+    assert backend.session.spinning
+    assert backend.session.callback_errors == {}
+
+
+def test_start_up_names_every_topic_that_delivered_nothing(make_backend: Any) -> None:
+    backend, config = make_backend()
+    started = time.monotonic()
+    with pytest.raises(StaleDataError) as caught:
+        backend.wait_ready(timeout_s=0.5)
+    assert time.monotonic() - started >= 0.5
+    message = str(caught.value)
+    for topic in (
+        "/fingertip/left/image_raw",
+        "/fingertip/right/image_raw",
+        config.topics.joint_states,
+        config.topics.finger_states,
+    ):
+        assert topic in caught.value.field
+    assert "within 0.5 s" in message
+    assert "publishers seen" in message
+
+
+# -- gripper -------------------------------------------------------------------------------
+
+
+def test_finger_commands_are_absolute_pairs_and_refused_beyond_travel(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, config = make_backend()
+    FakeRobot(peer, config, home_joints(config), FINGER_STATE)
+    commands = record(peer, Float64MultiArray, config.topics.finger_commands)
+    gripper = backend.gripper
+    assert wait_for(lambda: gripper.state.get() is not None, 10.0)
+    assert gripper.positions() == FINGER_STATE  # read by name among other joints
+    assert wait_for(lambda: peer.node.count_publishers(config.topics.finger_commands) > 0, 5.0)
+    assert wait_for(
+        lambda: backend.session.node.count_subscribers(config.topics.finger_commands) > 0, 5.0
+    )
+
+    gripper.command_positions({Finger.LEFT: 0.008})  # the right stays where it is measured
+    gripper.command_positions({Finger.RIGHT: 0.009})  # the left stays where it was commanded
+    with pytest.raises(SafetyLimitError) as caught:
+        gripper.command_positions({Finger.LEFT: 0.007, Finger.RIGHT: 0.025})
+    assert caught.value.field == "finger.right"
+    with pytest.raises(SafetyLimitError):
+        gripper.command_positions({Finger.LEFT: math.nan})
+    gripper.hold()
+    assert wait_for(lambda: len(commands.all()) == 3, 5.0)
+    sent = [list(m.data) for m in commands.all()]
+    assert sent == [[0.008, 0.011], [0.008, 0.009], [0.010, 0.011]]
+    assert gripper.last_command == FINGER_STATE
+
+
+# -- arm: joint trajectories ---------------------------------------------------------------
+
+
+def offset(pose: Pose, dx: float, dy: float, dz: float) -> Pose:
+    x, y, z = pose.position
+    return Pose((x + dx, y + dy, z + dz), pose.orientation)
+
+
+def test_a_move_is_sent_as_an_ik_joint_trajectory_and_succeeds_on_arrival(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, config = make_backend()
+    start = home_joints(config)
+    FakeRobot(peer, config, start, FINGER_STATE, follow=True)
+    trajectories = record(peer, JointTrajectory, config.topics.joint_trajectory)
+    arm = backend.arm
+    assert wait_for(arm.has_state, 10.0)
+    assert wait_for(
+        lambda: backend.session.node.count_subscribers(config.topics.joint_trajectory) > 0, 5.0
+    )
+    assert arm.pose().position == pytest.approx(HOME.position, abs=1e-9)
+    target = offset(HOME, 0.03, 0.02, -0.05)
+    t0 = backend.clock.now()
+    arm.move_to(target, 0.1)
+    assert arm.status().state is MotionState.RUNNING
+    assert wait_for(lambda: len(trajectories.all()) == 1, 5.0)
+    msg = trajectories.all()[0]
+    assert tuple(msg.joint_names) == config.arm.joint_names
+    points = [np.array(p.positions) for p in msg.points]
+    times = [duration_from_msg(p.time_from_start) for p in msg.points]
+    distance = math.dist(HOME.position, target.position)
+    assert len(points) == math.ceil(distance / config.arm.waypoint_spacing_m)
+    assert times[-1] == pytest.approx(distance / 0.1, rel=1e-6)
+    assert np.all(np.diff(times) > 0)
+    steps = np.abs(np.diff(np.vstack([start, *points]), axis=0))
+    assert steps.max() < 0.05  # nearest solutions: no branch jump
+    reached = forward_pose(points[-1], tool_z_m=config.arm.tool_z_m)
+    assert reached.position == pytest.approx(target.position, abs=1e-6)
+    # Each point is on the straight line from the start to the target.
+    for p in points:
+        xyz = np.array(forward_pose(p, tool_z_m=config.arm.tool_z_m).position)
+        along = np.cross(xyz - HOME.xyz, target.xyz - HOME.xyz)
+        assert np.linalg.norm(along) / distance < 1e-6
+    assert wait_for(lambda: arm.status().state is not MotionState.RUNNING, 5.0)
+    assert arm.status().state is MotionState.SUCCEEDED
+    assert backend.clock.now() - t0 >= times[-1]  # not before the planned duration
+    assert arm.pose().position == pytest.approx(target.position, abs=1e-6)
+
+
+def test_a_motion_that_does_not_arrive_fails_with_the_remaining_error(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, config = make_backend({"arm": {"timeout_factor": 1.0, "timeout_margin_s": 0.3}})
+    robot = FakeRobot(peer, config, home_joints(config), FINGER_STATE)  # never moves
+    arm = backend.arm
+    assert wait_for(arm.has_state, 10.0)
+    arm.move_to(offset(HOME, 0.02, 0.0, 0.0), 0.1)  # 0.2 s planned, 0.5 s allowed
+    started = time.monotonic()
+    assert wait_for(lambda: arm.status().state is not MotionState.RUNNING, 5.0)
+    status = arm.status()
+    assert status.state is MotionState.FAILED
+    assert time.monotonic() - started >= 0.4
+    assert "did not arrive within 0.5 s" in status.reason
+    assert "rad from its goal" in status.reason
+    assert any(name in status.reason for name in config.arm.joint_names)
+
+    with robot.lock:
+        robot.publishing = False  # the joint states fall silent
+    arm.move_to(offset(HOME, -0.02, 0.0, 0.0), 0.01)
+    assert wait_for(lambda: arm.status().state is not MotionState.RUNNING, 5.0)
+    assert arm.status().state is MotionState.FAILED
+    assert f"no {config.topics.joint_states} for" in arm.status().reason
+
+
+def test_stop_and_cancel_send_a_hold_at_the_measured_joints(make_backend: Any, peer: Any) -> None:
+    backend, config = make_backend()
+    start = home_joints(config)
+    FakeRobot(peer, config, start, FINGER_STATE)
+    trajectories = record(peer, JointTrajectory, config.topics.joint_trajectory)
+    arm = backend.arm
+    assert wait_for(arm.has_state, 10.0)
+    assert wait_for(
+        lambda: backend.session.node.count_subscribers(config.topics.joint_trajectory) > 0, 5.0
+    )
+    arm.move_to(offset(HOME, 0.05, 0.0, 0.0), 0.05)
+    arm.cancel()
+    assert arm.status() == type(arm.status())(MotionState.CANCELLED, "cancelled")
+    arm.move_to(offset(HOME, 0.05, 0.0, 0.0), 0.05)
+    arm.stop()
+    assert arm.status().state is MotionState.FAILED
+    assert arm.status().reason == "protective stop"
+    arm.stop()  # safe to call twice: one more hold
+    assert wait_for(lambda: len(trajectories.all()) == 5, 5.0)
+    holds = [m for i, m in enumerate(trajectories.all()) if i in (1, 3, 4)]
+    for hold in holds:
+        assert len(hold.points) == 1
+        np.testing.assert_allclose(hold.points[0].positions, start, atol=1e-12)
+        assert duration_from_msg(hold.points[0].time_from_start) == config.arm.hold_time_s
+
+
+def test_refused_motions_send_nothing(make_backend: Any, peer: Any) -> None:
+    backend, config = make_backend()
+    FakeRobot(peer, config, home_joints(config), FINGER_STATE)
+    trajectories = record(peer, JointTrajectory, config.topics.joint_trajectory)
+    arm = backend.arm
+    assert wait_for(arm.has_state, 10.0)
+    assert wait_for(
+        lambda: backend.session.node.count_subscribers(config.topics.joint_trajectory) > 0, 5.0
+    )
+    refusals = [
+        ([offset(HOME, 0.01, 0.0, 0.0)], 0.0, "speed"),
+        ([offset(HOME, 0.01, 0.0, 0.0)], 1.0, "speed"),
+        ([HOME, Pose((0.9, 0.0, 0.2), HOME.orientation)], 0.1, "waypoints[1]"),
+        ([Pose((0.74, 0.34, 0.49), HOME.orientation)], 0.1, "ik.target"),  # out of reach
+    ]
+    for waypoints, speed, field in refusals:
+        with pytest.raises(SafetyLimitError) as caught:
+            arm.move_along(waypoints, speed)
+        assert caught.value.field == field
+        assert arm.status().state is MotionState.IDLE
+    arm.move_to(offset(HOME, 0.0, 0.01, 0.0), 0.1)
+    assert wait_for(lambda: len(trajectories.all()) >= 1, 5.0)
+    assert len(trajectories.all()) == 1
+
+
+# -- arm: Cartesian targets ----------------------------------------------------------------
+
+
+def test_cartesian_mode_streams_the_path_and_reads_the_tcp_pose(
+    make_backend: Any, peer: Any
+) -> None:
+    from geometry_msgs.msg import PoseStamped
+
+    backend, config = make_backend({"arm": {"command": "cartesian"}})
+    FakeRobot(peer, config, home_joints(config), FINGER_STATE, follow=True)
+    targets = record(peer, PoseStamped, config.topics.cartesian_target)
+    arm = backend.arm
+    assert wait_for(arm.has_state, 10.0)
+    assert wait_for(
+        lambda: backend.session.node.count_subscribers(config.topics.cartesian_target) > 0, 5.0
+    )
+    assert arm.pose().position == pytest.approx(HOME.position, abs=1e-9)
+    target = offset(HOME, 0.04, -0.03, 0.0)
+    arm.move_to(target, 0.1)  # 0.05 m: 0.5 s, streamed at 50 Hz
+    assert wait_for(lambda: arm.status().state is not MotionState.RUNNING, 5.0)
+    assert arm.status().state is MotionState.SUCCEEDED
+    sent = targets.all()
+    assert len(sent) >= 10
+    assert {m.header.frame_id for m in sent} == {config.base_frame}
+    xyz = np.array([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in sent])
+    progress = (xyz - HOME.xyz) @ (target.xyz - HOME.xyz) / 0.05**2
+    assert np.all(np.diff(progress) >= -1e-9)  # forward along the line only
+    across = np.linalg.norm(np.cross(xyz - HOME.xyz, target.xyz - HOME.xyz), axis=1)
+    assert across.max() < 1e-9
+    assert xyz[-1] == pytest.approx(target.xyz, abs=1e-9)
+    assert arm.pose().position == pytest.approx(target.position, abs=1e-9)
+
+
+# -- services and time ---------------------------------------------------------------------
+
+
+def test_the_continue_service_confirms_the_pending_operator_step(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, config = make_backend()
+    nothing = call_trigger(peer, config.services.continue_)
+    assert not nothing.success and "no operator step" in nothing.message
+    backend.operator.request("turn the plate by hand")
+    assert not backend.operator.confirmed()
+    answer = call_trigger(peer, config.services.continue_)
+    assert answer.success and "turn the plate by hand" in answer.message
+    assert backend.operator.confirmed()
+    again = call_trigger(peer, config.services.continue_)
+    assert not again.success
+    backend.operator.request("next")  # a new request clears the confirmation
+    assert not backend.operator.confirmed()
+
+
+def test_the_stop_service_faults_the_loop_and_holds_the_fingers(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, config = make_backend()
+    FakeRobot(peer, config, home_joints(config), FINGER_STATE)
+    commands = record(peer, Float64MultiArray, config.topics.finger_commands)
+    assert wait_for(lambda: backend.gripper.state.get() is not None, 10.0)
+    loop = friction_loop_for(backend.robot, "eq12", CavsGeometry())
+    backend.attach(loop, 0.005)
+    backend.advance_to(backend.clock.now())
+    assert loop.fault is None
+    assert not call_trigger(peer, config.services.start).success  # already started
+    answer = call_trigger(peer, config.services.stop)
+    assert answer.success
+    assert call_trigger(peer, config.services.stop).message == "already stopping"
+    backend.advance_to(backend.clock.now())
+    assert loop.fault is not None
+    assert config.services.stop in loop.fault.reason
+    assert wait_for(lambda: len(commands.all()) >= 1, 5.0)
+    assert list(commands.all()[-1].data) == [FINGER_STATE[f] for f in FINGERS]
+
+
+def test_a_run_can_wait_for_the_start_service(make_backend: Any, peer: Any) -> None:
+    backend, config = make_backend({"services": {"wait_for_start": True}})
+    assert backend.wait_for_start(timeout_s=0.2) is False
+    result: list[bool] = []
+    waiter = threading.Thread(target=lambda: result.append(backend.wait_for_start(10.0)))
+    waiter.start()
+    answer = call_trigger(peer, config.services.start)
+    waiter.join(10.0)
+    assert answer.success and answer.message == "started"
+    assert result == [True]
+
+
+def test_advance_to_sleeps_until_the_system_clock_reads_t(make_backend: Any) -> None:
+    backend, _ = make_backend()
+    assert backend.clock.now() == pytest.approx(time.time(), abs=0.05)
+    target = backend.clock.now() + 0.15
+    started = time.monotonic()
+    backend.advance_to(target)
+    assert backend.clock.now() >= target
+    assert 0.14 <= time.monotonic() - started < 0.5
+
+
+def test_sim_time_follows_clock_and_keeps_passing_when_it_stops(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, config = make_backend({"clock": {"use_sim_time": True}})
+    clock = backend.clock
+    assert not clock.has_time and clock.now() == 0.0
+    pub = peer.node.create_publisher(Clock, config.clock.topic, qos_profile("reliable"))
+    assert wait_for(lambda: pub.get_subscription_count() > 0, 10.0)
+    pub.publish(Clock(clock=time_to_msg(100.0)))
+    assert wait_for(lambda: clock.has_time, 5.0)
+    assert 100.0 <= clock.now() < 100.5
+    pub.publish(Clock(clock=time_to_msg(105.0)))
+    assert wait_for(lambda: clock.now() >= 105.0, 5.0)
+    pub.publish(Clock(clock=time_to_msg(104.9)))  # a hair behind: the clock does not go back
+    assert wait_for(lambda: clock.ticks == 3, 5.0)
+    assert clock.now() >= 105.0
+    pub.publish(Clock(clock=time_to_msg(50.0)))  # a restarted time source: followed
+    assert wait_for(lambda: clock.ticks == 4, 5.0)
+    assert 50.0 <= clock.now() < 50.5 and clock.jumps == 1
+    # /clock stops: time keeps passing at the wall rate, so waits end (and data goes stale).
+    started, t0 = time.monotonic(), clock.now()
+    backend.advance_to(t0 + 0.3)
+    assert clock.now() >= t0 + 0.3
+    assert 0.29 <= time.monotonic() - started < 0.8

@@ -1,0 +1,251 @@
+"""The whole ROS 2 path over real DDS, against ``sim-node`` running as another process.
+
+Each test has its own domain and its own sim-node, always ended by its fixture. Runs
+use sim-node's ``--time-scale 4`` (sim time on /clock) to keep the module short; the
+fault test also runs in real time on the system clock.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import py_trees
+import pytest
+
+pytest.importorskip("rclpy")
+
+from ros2_helpers import isolate_domain, observer, record, sim_node, wait_for, write_config
+from std_msgs.msg import Float64, Float64MultiArray, String
+from trajectory_msgs.msg import JointTrajectory
+
+from cavs_tasks.drivers.base import FINGERS, MotionState, Pose
+from cavs_tasks.drivers.ros2.backend import Ros2Backend
+from cavs_tasks.drivers.ros2.commands import ros2_runner
+from cavs_tasks.drivers.ros2.config import load_config
+from cavs_tasks.drivers.ros2.qos import qos_profile
+from cavs_tasks.errors import StaleDataError
+from cavs_tasks.scene import load_scene
+
+pytestmark = [pytest.mark.ros2, pytest.mark.slow, pytest.mark.timeout(150)]
+
+SCALE = "4"
+"""sim-node's time scale for these tests (sim seconds per wall second)."""
+
+
+@pytest.fixture(autouse=True)
+def _domain(monkeypatch: pytest.MonkeyPatch) -> int:
+    return isolate_domain(monkeypatch)
+
+
+def config_file(tmp_path: Path, sim_time: bool, **settings: Any) -> Path:
+    return write_config(tmp_path / "ros.yaml", {"clock": {"use_sim_time": sim_time}, **settings})
+
+
+def test_the_tube_routine_succeeds_end_to_end_over_ros2(tmp_path: Path) -> None:
+    cfg = config_file(tmp_path, True)
+    with (
+        sim_node(tmp_path, "--time-scale", SCALE, "--config", str(cfg)) as sim,
+        observer() as peer,
+    ):
+        r_img = record(peer, Float64, "/fingertip/left/r_img", depth=5000)
+        modes = record(peer, String, "/fingertip/right/friction_mode")
+        trees = record(peer, String, "/cavs_tasks/tree", depth=1000)
+        wall0 = time.monotonic()
+        runner, backend = ros2_runner(
+            task="tube-routine",
+            tree_file=None,
+            scene_file=None,
+            controller="model",
+            config_file=str(cfg),
+            manual=False,
+            record=True,
+            on_tick=None,
+            settings=None,
+        )
+        try:
+            result = runner.run()
+            stats = {f: backend.cameras.stats(f) for f in FINGERS}
+        finally:
+            backend.close()
+        wall = time.monotonic() - wall0
+        assert sim.terminate() == 0  # SIGTERM: a clean exit
+    assert "Traceback" not in sim.output()
+    print(
+        f"\nend to end: {result.outcome} in {result.sim_time_s:.1f} s sim, "
+        f"{result.wall_time_s:.1f} s wall run, {wall:.1f} s wall with start-up; "
+        f"{result.frames} frames used, {runner.loop.frames_skipped} skipped; accepted "
+        + ", ".join(f"{f.value} {s.accepted}" for f, s in stats.items())
+    )
+    assert result.outcome == "success", result.reasons
+    assert result.verdict is not None and result.verdict.success
+    assert result.verdict.wrap_deg >= 120.0
+    assert result.verdict.refused_commands == 0
+    assert result.tree_status == "SUCCESS"
+    assert result.stopped == ""
+    # The loop used most frames (keep-last-1: the rest were overtaken, never queued).
+    sent = 2 * 30.0 * result.sim_time_s
+    assert result.frames > 0.5 * sent
+    # Published for other nodes: r_img per frame, the modes the routine went through, the tree.
+    values = [m.data for m in r_img.all()]
+    assert len(values) > 100
+    assert all(0.0 <= v <= 1.5 for v in values)
+    assert max(values) > 0.9 and min(values) < 0.5
+    seen = [m.data for m in modes.all()]
+    assert "SC" in seen and "LC" in seen[seen.index("SC") :]
+    snapshots = [m.data for m in trees.all()]
+    assert len(snapshots) > 5
+    assert "TubeRoutine" in snapshots[-1]
+    assert runner.recorder is not None
+
+
+def _running(root: py_trees.behaviour.Behaviour, name: str) -> bool:
+    return any(
+        n.name == name and n.status is py_trees.common.Status.RUNNING for n in root.iterate()
+    )
+
+
+@pytest.mark.parametrize("scale", ["1", SCALE], ids=["system-time", "sim-time"])
+def test_killing_sim_node_mid_run_is_seen_within_half_a_second_and_stops_safely(
+    tmp_path: Path, scale: str
+) -> None:
+    sim_time = scale != "1"
+    cfg = config_file(tmp_path, sim_time)
+    config = load_config(cfg)
+    marks: dict[str, Any] = {}
+    with (
+        sim_node(tmp_path, "--time-scale", scale, "--config", str(cfg)) as sim,
+        observer() as peer,
+    ):
+        fingers_sent = record(peer, Float64MultiArray, config.topics.finger_commands, 5000)
+        arm_sent = record(peer, JointTrajectory, config.topics.joint_trajectory)
+
+        def on_tick(t: float, tick: int, root: py_trees.behaviour.Behaviour) -> None:
+            if "killed" not in marks and _running(root, "Lift"):
+                marks["fingers"] = dict(backend.gripper.positions())
+                sim.kill()  # SIGKILL, mid-motion: no goodbye on DDS
+                marks["killed"] = time.monotonic()
+
+        runner, backend = ros2_runner(
+            task="tube-routine",
+            tree_file=None,
+            scene_file=None,
+            controller="model",
+            config_file=str(cfg),
+            manual=False,
+            record=False,
+            on_tick=on_tick,
+            settings=None,
+        )
+        done = threading.Event()
+
+        def watch() -> None:
+            while not done.is_set():
+                if runner.loop.fault is not None:
+                    marks["fault"] = time.monotonic()
+                    return
+                done.wait(0.001)
+
+        watcher = threading.Thread(target=watch, daemon=True)
+        watcher.start()
+        try:
+            result = runner.run()
+            done.set()
+            watcher.join()
+            arm_status = backend.arm.status()
+            measured_joints = backend.arm.joint_positions()
+            measured_fingers = dict(backend.gripper.positions())
+            assert wait_for(lambda: bool(fingers_sent.since(marks["killed"])), 5.0)
+            assert wait_for(lambda: bool(arm_sent.since(marks["killed"])), 5.0)
+        finally:
+            backend.close()
+    latency = marks["fault"] - marks["killed"]
+    clock = "sim" if sim_time else "system"
+    print(f"\nstale frames seen {latency * 1000:.0f} ms after SIGKILL ({clock} time)")
+    assert latency < 0.5
+    assert result.outcome == "failure"
+    assert result.stopped.split(" camera stale")[0] in ("left", "right")
+    assert result.reasons[0] == f"stopped: {result.stopped}"
+    assert "camera stale" in result.reasons[0]
+    assert result.verdict is None  # no referee any more
+    # The arm was moving (Lift) and got a protective stop: a hold at the measured joints.
+    assert arm_status.state is MotionState.FAILED and arm_status.reason == "protective stop"
+    hold = arm_sent.since(marks["killed"])[-1]
+    assert len(hold.points) == 1
+    np.testing.assert_allclose(hold.points[0].positions, measured_joints, atol=1e-12)
+    # The fingers were held where they were measured, never opened.
+    assert measured_fingers == marks["fingers"]  # no state arrived after the kill
+    after = fingers_sent.since(marks["killed"])
+    for msg in after:
+        for finger, value in zip(FINGERS, msg.data, strict=True):
+            assert value <= marks["fingers"][finger] + 1e-12
+    assert list(after[-1].data) == [measured_fingers[f] for f in FINGERS]
+
+
+def test_a_missing_camera_topic_is_named_after_the_start_up_timeout(tmp_path: Path) -> None:
+    cfg = config_file(tmp_path, True, startup_timeout_s=3.0)
+    with sim_node(tmp_path, "--time-scale", SCALE, "--config", str(cfg), "--no-camera", "right"):
+        started = time.monotonic()
+        with pytest.raises(StaleDataError) as caught:
+            ros2_runner(
+                task="tube-routine",
+                tree_file=None,
+                scene_file=None,
+                controller="model",
+                config_file=str(cfg),
+                manual=False,
+                record=False,
+                on_tick=None,
+                settings=None,
+            )
+        waited = time.monotonic() - started
+    assert caught.value.field == "/fingertip/right/image_raw"
+    assert "within 3 s" in str(caught.value)
+    assert "/fingertip/right/image_raw: 0" in str(caught.value)  # no publisher at all
+    assert waited >= 3.0
+
+
+def test_sim_node_follows_cartesian_targets_and_survives_a_bad_finger_command(
+    tmp_path: Path,
+) -> None:
+    cfg = config_file(tmp_path, True, arm={"command": "cartesian"})
+    config = load_config(cfg)
+    with (
+        sim_node(tmp_path, "--time-scale", SCALE, "--config", str(cfg)) as sim,
+        observer() as peer,
+        Ros2Backend(config, load_scene().workspace) as backend,
+    ):
+        backend.wait_ready()
+        arm = backend.arm
+        start = arm.pose()
+        x, y, z = start.position
+        target = Pose((x + 0.04, y - 0.03, z - 0.02), start.orientation)
+        arm.move_to(target, 0.1)
+        assert wait_for(lambda: arm.status().state is not MotionState.RUNNING, 10.0)
+        assert arm.status().state is MotionState.SUCCEEDED, arm.status().reason
+        assert math.dist(arm.pose().position, target.position) <= config.arm.position_tolerance_m
+
+        # A finger command beyond the travel reaches sim-node: refused and counted, no crash.
+        pub = peer.node.create_publisher(
+            Float64MultiArray, config.topics.finger_commands, qos_profile("reliable")
+        )
+        assert wait_for(lambda: pub.get_subscription_count() > 0, 10.0)
+        pub.publish(Float64MultiArray(data=[0.5, 0.5]))
+
+        def refused() -> bool:
+            verdict = backend.verdict()
+            return verdict is not None and verdict.refused_commands == 1
+
+        assert wait_for(refused, 10.0, poll_s=0.1)
+        assert sim.process.poll() is None
+        frames = backend.cameras.stats(FINGERS[0]).accepted
+        assert wait_for(lambda: backend.cameras.stats(FINGERS[0]).accepted > frames + 5, 5.0)
+        assert backend.gripper.positions() == {f: 0.012 for f in FINGERS}  # nothing moved
+        assert sim.terminate(signal.SIGINT) == 0
+    assert "refused: finger.left" in sim.output()
+    assert "Traceback" not in sim.output()
