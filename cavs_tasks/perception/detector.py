@@ -319,9 +319,10 @@ class RedAreaDetector:
         Without a red class, the background is the whole histogram and red is NaN.
         """
         cfg = self.config
-        n = np.cumsum(hist)
-        s = np.cumsum(hist * _BINS)
-        q = np.cumsum(hist * _BINS_SQ)
+        acc = np.add.accumulate  # the ufunc method: less call overhead than np.cumsum
+        n = acc(hist)
+        s = acc(hist * _BINS)
+        q = acc(hist * _BINS_SQ)
         total_n, total_s = int(n[510]), int(s[510])
         k = min(max(math.floor(total_s / total_n) + 255, 0), 510)  # between the modes
         red = math.nan
