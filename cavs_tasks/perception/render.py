@@ -398,8 +398,9 @@ class FingertipRenderer:
             u0, u1, v0, v1 = max(u - k, 0), min(u + k + 1, w), max(v - k, 0), min(v + k + 1, h)
             b = beta[v0 - v + k : v1 - v + k, u0 - u + k : u1 - u + k]
             patch = frame[v0:v1, u0:u1]
-            lit = self._hl * self._gain[v, u]
-            patch[...] = _to_u8(patch + b * (lit - patch))
+            lit = np.minimum(self._hl * self._gain[v, u], 255.0)
+            # A blend of two values in [0, 255] stays in range: round only.
+            patch[...] = patch + b * (lit - patch) + 0.5
 
 
 def _merge(
