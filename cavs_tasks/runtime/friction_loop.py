@@ -10,7 +10,9 @@ target mode the tree asked for.
 Safety: a frame older than ``stale_after_s`` (or none at all) stops stepping
 and holds the fingers where they are; the loop never opens a finger because
 data went stale, and it reports the fault so the runner can stop the arm.
-An r_img beyond the model's range (overload) also holds the fingers.
+An r_img beyond the model's range (overload) also holds the fingers. A finger
+that loses the contact it had (the object slipped away) is held, not closed
+onto nothing; a new target (a new grasp) lets it close again.
 """
 
 from __future__ import annotations
@@ -92,6 +94,8 @@ class FrictionModeLoop:
         }
         self.fault: LoopFault | None = None
         self._started: float | None = None
+        self._touched: dict[Finger, bool] = {f: False for f in FINGERS}
+        self._lost: dict[Finger, bool] = {f: False for f in FINGERS}
         self.frames_used = 0
         self.frames_skipped = 0
 
@@ -104,6 +108,7 @@ class FrictionModeLoop:
             self._control.sync_position(f.value, positions[f] * 1000.0)
         self._control.set_target(mode, [f.value for f in fingers])
         for f in fingers:
+            self._touched[f] = self._lost[f] = False
             s = self._state[f]
             self._state[f] = FingerState(
                 s.r_img, s.mode, mode, False, s.contact, s.stamp, s.frame_age, s.saturated
@@ -178,6 +183,12 @@ class FrictionModeLoop:
             if self.fault is not None:
                 self._set_state(f, r, contact, frame.stamp, age, False, False)
                 continue
+            if contact:
+                self._touched[f] = True
+            elif self._touched[f] and not self._lost[f]:
+                # The object left this finger: hold it rather than close onto nothing.
+                self._lost[f] = True
+                self._control.clear_target([f.value])
             cmd = self._control.update(f.value, r)
             if cmd.delta_mm != 0.0:
                 commands[f] = cmd.position_m

@@ -32,18 +32,14 @@ __all__ = [
 ]
 
 
-def _positive(obj: object, *, allow_zero: tuple[str, ...] = ()) -> None:
-    """Check that every float field of a dataclass is finite and positive."""
+def _positive(obj: object, *, skip: tuple[str, ...] = ()) -> None:
+    """Check that every number field of a dataclass (but ``skip``) is finite and positive."""
     for f in fields(obj):  # type: ignore[arg-type]
         value = getattr(obj, f.name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if f.name in skip or isinstance(value, bool) or not isinstance(value, (int, float)):
             continue
-        lo_ok = value >= 0 if f.name in allow_zero else value > 0
-        if not (math.isfinite(value) and lo_ok):
-            expected = (
-                "a finite number >= 0" if f.name in allow_zero else "a positive finite number"
-            )
-            raise ConfigError(f"{type(obj).__name__}.{f.name}", expected, value)
+        if not (math.isfinite(value) and value > 0):
+            raise ConfigError(f"{type(obj).__name__}.{f.name}", "a positive finite number", value)
 
 
 @dataclass(frozen=True)
@@ -119,7 +115,11 @@ class GripperSettings:
     """The parallel gripper's two fingers (Sec. V-A). Metres, opening positive.
 
     Args:
-        min_m: Closest a finger's CAVS surface comes to the centre plane, m.
+        min_m: Closest a finger's undeformed CAVS surface may come to the
+            centre plane, m. Negative: the CAVS stands 8.66 mm proud of the
+            finger (Table I), so the two surfaces can be driven 4 mm past the
+            centre plane each, squeezing whatever is between them, before the
+            rigid fingers come anywhere near each other.
         max_m: Widest opening of one finger, m (a 40 mm stroke in all).
         speed_m_s: Finger speed, m/s; one eq. (12) close step of 0.5 mm takes
             17 ms, under one 30 Hz frame.
@@ -127,13 +127,17 @@ class GripperSettings:
             tube fits between them).
     """
 
-    min_m: float = 0.0
+    min_m: float = -0.004
     max_m: float = 0.020
     speed_m_s: float = 0.030
     initial_m: float = 0.012
 
     def __post_init__(self) -> None:
-        _positive(self, allow_zero=("min_m",))
+        _positive(self, skip=("min_m", "initial_m"))
+        if not (math.isfinite(self.min_m) and self.min_m < self.max_m):
+            raise ConfigError(
+                "GripperSettings.min_m", f"a position below max_m = {self.max_m} m", self.min_m
+            )
         if not self.min_m <= self.initial_m <= self.max_m:
             raise ConfigError(
                 "GripperSettings.initial_m",

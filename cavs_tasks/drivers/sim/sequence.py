@@ -23,6 +23,7 @@ __all__ = [
     "NOMINAL_MODES",
     "STEP_NAMES",
     "TUBE_MOTIONS",
+    "SequenceResult",
     "Step",
     "run_sequence",
     "tube_steps",
@@ -82,18 +83,42 @@ def tube_steps(modes: Sequence[FrictionMode] = NOMINAL_MODES) -> list[Step]:
     ]
 
 
+@dataclass(frozen=True)
+class SequenceResult:
+    """The referee's verdict, and why the sequence stopped early ("" if it ran to the end)."""
+
+    verdict: Verdict
+    stopped: str
+
+
 def run_sequence(
     world: SimWorld,
     loop: FrictionModeLoop,
     planner: Planner,
     steps: Sequence[Step],
     settle_timeout_s: float = 10.0,
-) -> Verdict:
-    """Run ``steps`` on ``world``, the loop stepping at the camera rate; returns the verdict.
+) -> SequenceResult:
+    """Run ``steps`` on ``world``, the loop stepping at the camera rate.
 
-    Raises:
-        DriverError: If a motion fails or the fingers do not settle in time.
+    A step whose fingers do not settle in time, or whose motion fails, stops
+    the sequence as a tree would: the arm stops and the fingers hold.
     """
+    try:
+        _run_steps(world, loop, planner, steps, settle_timeout_s)
+    except DriverError as exc:
+        world.arm.stop()
+        loop.hold()
+        return SequenceResult(world.verdict(), str(exc))
+    return SequenceResult(world.verdict(), "")
+
+
+def _run_steps(
+    world: SimWorld,
+    loop: FrictionModeLoop,
+    planner: Planner,
+    steps: Sequence[Step],
+    settle_timeout_s: float,
+) -> None:
     period = 1.0 / world.cameras.rate_hz
     next_ctrl = [world.clock.t]
 
@@ -127,4 +152,3 @@ def run_sequence(
             status = world.arm.status()
             if status.state is not MotionState.SUCCEEDED:
                 raise DriverError(f"{step.name}.motion", "a completed motion", status.reason)
-    return world.verdict()

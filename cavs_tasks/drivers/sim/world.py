@@ -35,6 +35,9 @@ __all__ = ["SimClock", "SimWorld", "TraceRow"]
 #: Half the width of a finger across the grip axis, m: the tube must cross the
 #: fingertips within this to be grasped. Not in the paper (its Fig. 8 gripper).
 FINGER_HALF_WIDTH_M = 0.010
+#: Deepest a finger may already press into a tube's outline when the tube comes
+#: between the fingers, mm; deeper, the closed fingers push it aside.
+ENTRY_PENETRATION_MM = 1.0
 
 
 class SimClock:
@@ -107,6 +110,8 @@ class SimWorld:
             for f in FINGERS
         }
         self.overloads: list[str] = []
+        self._in_reach = False
+        self._blocked = False
         self._overloaded: set[Finger] = set()
         self.trace: list[TraceRow] | None = [] if trace else None
         self._dt = 1.0 / cfg.physics_rate_hz
@@ -182,6 +187,14 @@ class SimWorld:
             Finger.LEFT: (r_t - (pos[Finger.LEFT] - lateral)) * 1000.0,
             Finger.RIGHT: (r_t - (pos[Finger.RIGHT] + lateral)) * 1000.0,
         }
+        if not tube.held:
+            # A tube comes between the fingers only through the gap: if they are
+            # already closer than it is thick when it comes into reach, it is
+            # pushed aside, not squeezed, until it is out of reach again.
+            if reach and not self._in_reach:
+                self._blocked = max(pen.values()) > ENTRY_PENETRATION_MM
+            reach = reach and not self._blocked
+        self._in_reach = abs(vertical) <= ph.cavs_half_length_m
         for f in FINGERS:
             self.contacts[f].update(pen[f] if reach else -1.0)
             force = self.contacts[f].force_n
