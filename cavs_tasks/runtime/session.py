@@ -88,7 +88,7 @@ def sim_runner(
     scene: Scene | None = None,
     scene_file: str | Path | None = None,
     seed: int = 0,
-    controller: str = "eq12",
+    controller: str = "model",
     config: SimConfig | None = None,
     manual: bool = False,
     operator: Operator | None = None,

@@ -220,7 +220,10 @@ class SimConfig:
     Args:
         seed: Seed of every random draw (camera noise, drops); equal seeds give
             equal traces.
-        physics_rate_hz: Rate of the quasi-static physics step, Hz.
+        physics_rate_hz: Rate of the quasi-static physics step, Hz. 30 Hz, the
+            camera rate: at the routine's speeds (<= 0.1 m/s) a step moves the
+            tool at most 3.3 mm and a finger one eq. (12) step, and every
+            contract holds at 150 Hz as at 30 Hz (measured); lower is faster.
         tube: The tube and its hooks.
         arm: The arm's limits.
         gripper: The gripper's fingers.
@@ -231,7 +234,7 @@ class SimConfig:
     """
 
     seed: int = 0
-    physics_rate_hz: float = 150.0
+    physics_rate_hz: float = 30.0
     tube: TubePhysics = field(default_factory=TubePhysics)
     arm: ArmLimits = field(default_factory=ArmLimits)
     gripper: GripperSettings = field(default_factory=GripperSettings)
