@@ -102,3 +102,19 @@ def test_the_run_folder_has_the_trace_the_transitions_the_summary_and_the_plot(
     assert {"t", "step", "r_img_left", "target_left", "finger_right_m"} <= set(header)
     assert (tmp_path / "transitions.csv").read_text().count("\n") > 5
     assert (tmp_path / "r_img.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_ctrl_c_stops_the_arm_and_holds_the_fingers() -> None:
+    def interrupt(t: float, tick: int, root: object) -> None:
+        if t > 15.0:
+            raise KeyboardInterrupt
+
+    runner, world = sim_runner(on_tick=interrupt)
+    result = runner.run()
+    assert result.outcome == "failure"
+    assert result.stopped == "interrupted (Ctrl-C)"
+    held = world.gripper.positions()
+    pose = world.arm.pose()
+    world.advance(1.0)
+    assert world.gripper.positions() == held
+    assert world.arm.pose() == pose
