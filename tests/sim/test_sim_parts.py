@@ -128,7 +128,7 @@ def test_commands_outside_the_limits_are_refused_counted_and_not_executed() -> N
     with pytest.raises(SafetyLimitError, match="speed"):
         world.arm.move_to(Pose(before, DOWN), 5.0)
     fingers = world.gripper.positions()
-    with pytest.raises(SafetyLimitError, match="finger.left"):
+    with pytest.raises(SafetyLimitError, match=r"finger\.left"):
         world.gripper.command_positions({Finger.LEFT: 0.5, Finger.RIGHT: 0.01})
     world.advance(0.5)
     assert world.arm.pose().position == before
@@ -192,8 +192,8 @@ def test_camera_faults_on_request(kind: str) -> None:
 
 
 def test_a_bad_fault_or_camera_setting_is_named() -> None:
-    with pytest.raises(ConfigError, match="camera_fault.kind"):
+    with pytest.raises(ConfigError, match=r"camera_fault\.kind"):
         CameraFault("smoke")
-    with pytest.raises(ConfigError, match="camera.rate_hz"):
+    with pytest.raises(ConfigError, match=r"camera\.rate_hz"):
         CameraSettings(rate_hz=0.0)
     assert {f.value for f in FINGERS} == {"left", "right"}
