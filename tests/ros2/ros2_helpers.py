@@ -119,6 +119,7 @@ class Recorder:
     def __init__(self) -> None:
         self.lock = threading.Lock()
         self.messages: list[tuple[float, Any]] = []
+        self.subscription: Any = None
 
     def __call__(self, msg: Any) -> None:
         with self.lock:
@@ -150,7 +151,9 @@ def record(session: Any, msg_type: Any, topic: str, depth: int = 200) -> Recorde
     from cavs_tasks.drivers.ros2.qos import qos_profile
 
     recorder = Recorder()
-    session.node.create_subscription(msg_type, topic, recorder, qos_profile("reliable", depth))
+    recorder.subscription = session.node.create_subscription(
+        msg_type, topic, recorder, qos_profile("reliable", depth)
+    )
     return recorder
 
 

@@ -23,8 +23,9 @@ from cavs_tasks.drivers.ros2.sim_protocol import (
     calibration_from_json,
     calibration_to_json,
     verdict_from_json,
-    verdict_to_json,
+    verdicts_to_json,
 )
+from cavs_tasks.drivers.sim import GripperSettings
 from cavs_tasks.drivers.sim.referee import Verdict
 from cavs_tasks.drivers.sim.tube import TubeEvent
 from cavs_tasks.errors import ConfigError, DriverError
@@ -135,6 +136,28 @@ def test_a_missing_or_broken_file_is_a_config_error(tmp_path: Path) -> None:
         load_config(listed)
 
 
+def test_the_default_finger_travel_is_the_simulated_gripper_s() -> None:
+    cfg, sim = load_config().gripper, GripperSettings()
+    assert (cfg.min_m, cfg.max_m) == (sim.min_m, sim.max_m)
+
+
+def test_calibration_files_are_read_relative_to_the_config_file(tmp_path: Path) -> None:
+    path = tmp_path / "ros.yaml"
+    path.write_text(
+        "calibration: {source: files, files: {left: cal/left.yaml, right: /abs/right.yaml}}\n",
+        encoding="utf-8",
+    )
+    cfg = load_config(path)
+    assert cfg.calibration.source == "files"
+    assert cfg.calibration.files == {
+        Finger.LEFT: tmp_path / "cal" / "left.yaml",
+        Finger.RIGHT: Path("/abs/right.yaml"),
+    }
+    with pytest.raises(ConfigError) as caught:
+        load_config(overrides={"calibration": {"source": "files"}})
+    assert caught.value.field == "ros2.calibration.files"
+
+
 def test_calibration_from_config_reads_both_fingers() -> None:
     cfg = load_config(
         overrides={"calibration": {"source": "config", "reference_px": {"left": 10, "right": 12.5}}}
@@ -186,21 +209,28 @@ def test_timed_path_points_are_spaced_and_timed_along_each_segment() -> None:
 # -- sim-node's answers -----------------------------------------------------------------------
 
 
-def test_verdict_json_round_trips() -> None:
+def test_verdict_json_round_trips_for_each_goal() -> None:
     verdict = Verdict(
         False, ("hook B missed pin B",), 131.5, 2, (TubeEvent(1.25, "grasp", "grasped at s=0.12"),)
     )
-    back = verdict_from_json(verdict_to_json(verdict))
+    placed = Verdict(True, (), 0.0, 0)
+    text = verdicts_to_json({"tube-routine": verdict, "placed": placed})
+    back = verdict_from_json(text, "tube-routine")
     assert back == verdict
     assert back.events == verdict.events
+    assert verdict_from_json(text, "placed") == placed
+    with pytest.raises(DriverError) as caught:
+        verdict_from_json(text, "wrapped", "/cavs_sim/verdict")
+    assert caught.value.field == "/cavs_sim/verdict.goals"
+    assert "placed" in str(caught.value)
 
 
 def test_a_bad_verdict_or_calibration_answer_names_the_service() -> None:
     with pytest.raises(DriverError) as caught:
-        verdict_from_json('{"success": true}', "/cavs_sim/verdict")
-    assert caught.value.field == "/cavs_sim/verdict"
+        verdict_from_json('{"goals": {"placed": {"success": true}}}', "placed", "/cavs_sim/v")
+    assert caught.value.field == "/cavs_sim/v"
     with pytest.raises(DriverError, match="JSON"):
-        verdict_from_json("not json", "/cavs_sim/verdict")
+        verdict_from_json("not json", "placed", "/cavs_sim/verdict")
     with pytest.raises(DriverError) as caught:
         calibration_from_json('{"reference_px": {"left": 10.0, "right": 0}}', "/cavs_sim/c")
     assert caught.value.field == "/cavs_sim/c.reference_px.right"

@@ -42,7 +42,7 @@ from cavs_tasks.drivers.ros2.conversions import (
     time_to_msg,
 )
 from cavs_tasks.drivers.ros2.qos import qos_profile
-from cavs_tasks.errors import SafetyLimitError, StaleDataError
+from cavs_tasks.errors import CalibrationError, SafetyLimitError, StaleDataError
 from cavs_tasks.kinematics import forward_pose, inverse, nearest
 from cavs_tasks.model.geometry import CavsGeometry
 from cavs_tasks.runtime.session import friction_loop_for
@@ -84,6 +84,14 @@ def peer() -> Iterator[Any]:
     """The other side of the wire: a node of the test in the same domain."""
     with observer() as session:
         yield session
+
+
+def connected(backend: Ros2Backend, topic: str, recorder: Any) -> bool:
+    """The backend's publisher on ``topic`` and the recorder's subscription see each other."""
+    return (
+        backend.session.node.count_subscribers(topic) > 0
+        and recorder.subscription.get_publisher_count() > 0
+    )
 
 
 def home_joints(config: Ros2Config) -> np.ndarray:
@@ -233,10 +241,7 @@ def test_finger_commands_are_absolute_pairs_and_refused_beyond_travel(
     gripper = backend.gripper
     assert wait_for(lambda: gripper.state.get() is not None, 10.0)
     assert gripper.positions() == FINGER_STATE  # read by name among other joints
-    assert wait_for(lambda: peer.node.count_publishers(config.topics.finger_commands) > 0, 5.0)
-    assert wait_for(
-        lambda: backend.session.node.count_subscribers(config.topics.finger_commands) > 0, 5.0
-    )
+    assert wait_for(lambda: connected(backend, config.topics.finger_commands, commands), 5.0)
 
     gripper.command_positions({Finger.LEFT: 0.008})  # the right stays where it is measured
     gripper.command_positions({Finger.RIGHT: 0.009})  # the left stays where it was commanded
@@ -269,9 +274,7 @@ def test_a_move_is_sent_as_an_ik_joint_trajectory_and_succeeds_on_arrival(
     trajectories = record(peer, JointTrajectory, config.topics.joint_trajectory)
     arm = backend.arm
     assert wait_for(arm.has_state, 10.0)
-    assert wait_for(
-        lambda: backend.session.node.count_subscribers(config.topics.joint_trajectory) > 0, 5.0
-    )
+    assert wait_for(lambda: connected(backend, config.topics.joint_trajectory, trajectories), 5.0)
     assert arm.pose().position == pytest.approx(HOME.position, abs=1e-9)
     target = offset(HOME, 0.03, 0.02, -0.05)
     t0 = backend.clock.now()
@@ -333,9 +336,7 @@ def test_stop_and_cancel_send_a_hold_at_the_measured_joints(make_backend: Any, p
     trajectories = record(peer, JointTrajectory, config.topics.joint_trajectory)
     arm = backend.arm
     assert wait_for(arm.has_state, 10.0)
-    assert wait_for(
-        lambda: backend.session.node.count_subscribers(config.topics.joint_trajectory) > 0, 5.0
-    )
+    assert wait_for(lambda: connected(backend, config.topics.joint_trajectory, trajectories), 5.0)
     arm.move_to(offset(HOME, 0.05, 0.0, 0.0), 0.05)
     arm.cancel()
     assert arm.status() == type(arm.status())(MotionState.CANCELLED, "cancelled")
@@ -358,9 +359,7 @@ def test_refused_motions_send_nothing(make_backend: Any, peer: Any) -> None:
     trajectories = record(peer, JointTrajectory, config.topics.joint_trajectory)
     arm = backend.arm
     assert wait_for(arm.has_state, 10.0)
-    assert wait_for(
-        lambda: backend.session.node.count_subscribers(config.topics.joint_trajectory) > 0, 5.0
-    )
+    assert wait_for(lambda: connected(backend, config.topics.joint_trajectory, trajectories), 5.0)
     refusals = [
         ([offset(HOME, 0.01, 0.0, 0.0)], 0.0, "speed"),
         ([offset(HOME, 0.01, 0.0, 0.0)], 1.0, "speed"),
@@ -390,14 +389,20 @@ def test_cartesian_mode_streams_the_path_and_reads_the_tcp_pose(
     targets = record(peer, PoseStamped, config.topics.cartesian_target)
     arm = backend.arm
     assert wait_for(arm.has_state, 10.0)
-    assert wait_for(
-        lambda: backend.session.node.count_subscribers(config.topics.cartesian_target) > 0, 5.0
-    )
+    assert wait_for(lambda: connected(backend, config.topics.cartesian_target, targets), 5.0)
     assert arm.pose().position == pytest.approx(HOME.position, abs=1e-9)
     target = offset(HOME, 0.04, -0.03, 0.0)
     arm.move_to(target, 0.1)  # 0.05 m: 0.5 s, streamed at 50 Hz
     assert wait_for(lambda: arm.status().state is not MotionState.RUNNING, 5.0)
     assert arm.status().state is MotionState.SUCCEEDED
+
+    # The goal itself was the last target sent (it may still be on the wire).
+    def goal_received() -> bool:
+        sent = targets.all()
+        last = sent[-1].pose.position if sent else None
+        return last is not None and math.dist((last.x, last.y, last.z), target.position) < 1e-9
+
+    assert wait_for(goal_received, 5.0)
     sent = targets.all()
     assert len(sent) >= 10
     assert {m.header.frame_id for m in sent} == {config.base_frame}
@@ -406,8 +411,7 @@ def test_cartesian_mode_streams_the_path_and_reads_the_tcp_pose(
     assert np.all(np.diff(progress) >= -1e-9)  # forward along the line only
     across = np.linalg.norm(np.cross(xyz - HOME.xyz, target.xyz - HOME.xyz), axis=1)
     assert across.max() < 1e-9
-    assert xyz[-1] == pytest.approx(target.xyz, abs=1e-9)
-    assert arm.pose().position == pytest.approx(target.position, abs=1e-9)
+    assert wait_for(lambda: math.dist(arm.pose().position, target.position) < 1e-9, 5.0)
 
 
 # -- services and time ---------------------------------------------------------------------
@@ -498,3 +502,65 @@ def test_sim_time_follows_clock_and_keeps_passing_when_it_stops(
     backend.advance_to(t0 + 0.3)
     assert clock.now() >= t0 + 0.3
     assert 0.29 <= time.monotonic() - started < 0.8
+
+
+# -- calibration records -------------------------------------------------------------------
+
+
+def test_calibration_records_must_fit_the_finger_the_camera_and_the_detector(
+    make_backend: Any, peer: Any, tmp_path: Path
+) -> None:
+    from cavs_tasks.perception.calibration import calibrate, save_calibration
+    from cavs_tasks.perception.detector import DetectorConfig, RedAreaDetector
+    from cavs_tasks.perception.render import FingertipRenderer, RenderConfig
+
+    def sc_frame(width: int, height: int) -> np.ndarray:
+        renderer = FingertipRenderer(
+            RenderConfig(width_px=width, height_px=height),
+            CavsGeometry(),
+            np.random.default_rng(3),
+        )
+        return renderer.render(3.5)
+
+    frame = sc_frame(64, 48)
+    records = {
+        "left": calibrate("left", [frame]),
+        "right": calibrate("right", [frame]),
+        "small": calibrate("right", [sc_frame(32, 24)]),
+        "other-detector": calibrate(
+            "right", [frame], RedAreaDetector(DetectorConfig(min_contrast_dn=55.0))
+        ),
+    }
+    paths = {k: str(save_calibration(r, tmp_path / f"{k}.yaml")) for k, r in records.items()}
+    cases = [
+        ({"left": paths["left"], "right": paths["right"]}, None),
+        ({"left": paths["right"], "right": paths["right"]}, ": finger"),
+        ({"left": paths["left"], "right": paths["small"]}, ": image"),
+        ({"left": paths["left"], "right": paths["other-detector"]}, ": detector"),
+    ]
+    pubs = {
+        f: peer.node.create_publisher(
+            Image, load_config().topics.per_finger("image", f), qos_profile("reliable")
+        )
+        for f in FINGERS
+    }
+    for files, fault in cases:
+        backend, _ = make_backend({"calibration": {"source": "files", "files": files}})
+
+        def delivered(b: Ros2Backend = backend) -> bool:
+            for f in FINGERS:
+                if b.cameras.latest(f) is None:  # until this backend's subscription matches
+                    pubs[f].publish(image_to_msg(frame, 1.0, f"fingertip_{f.value}"))
+            return all(b.cameras.latest(f) is not None for f in FINGERS)
+
+        assert wait_for(delivered, 10.0, poll_s=0.02)
+        if fault is None:
+            refs = backend.calibration(DetectorConfig())
+            assert refs == {f: records[f.value].sc_area_px for f in FINGERS}
+            assert refs[Finger.LEFT] > 0
+        else:
+            with pytest.raises(CalibrationError) as caught:
+                backend.calibration(DetectorConfig())
+            assert caught.value.field.endswith(fault)
+            assert caught.value.field.startswith(str(tmp_path))
+        backend.close()

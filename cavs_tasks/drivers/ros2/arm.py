@@ -372,7 +372,9 @@ class Ros2Arm:
                 return self._status
             now = self._clock.now()
             arrived, gap = self._arrival(motion)
-            if arrived and now - motion.start >= motion.duration:
+            # A streamed path succeeds only once its goal itself has been sent.
+            streamed = motion.path is None
+            if arrived and streamed and now - motion.start >= motion.duration:
                 self._finish(MotionStatus(MotionState.SUCCEEDED))
             elif now > motion.deadline:
                 self._finish(

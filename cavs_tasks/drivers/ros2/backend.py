@@ -8,7 +8,9 @@ It implements :class:`cavs_tasks.runtime.runner.Backend`:
 - ``advance_to(t)`` sleeps until the robot's clock (ROS time, or /clock with
   ``clock.use_sim_time``) reads ``t``;
 - ``verdict()`` asks sim-node's referee (``/cavs_sim/verdict``) when that
-  service is offered, else returns None (a real robot has no referee).
+  service is offered, and takes its verdict against the run's goal
+  (:attr:`Ros2Backend.goal`, a name of :data:`cavs_tasks.goals.GOALS`), else
+  returns None (a real robot has no referee).
 
 Start-up (:meth:`Ros2Backend.wait_ready`) waits, up to
 ``startup_timeout_s``, for the first frame of each camera, the first arm and
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import threading
 import time
+from pathlib import Path
 from types import TracebackType
 
 from rclpy.client import Client
@@ -41,7 +44,9 @@ from cavs_tasks.drivers.ros2.reporting import StatusReporter
 from cavs_tasks.drivers.ros2.services import RunServices, TriggerOperator
 from cavs_tasks.drivers.ros2.sim_protocol import calibration_from_json, verdict_from_json
 from cavs_tasks.drivers.sim.referee import Verdict
-from cavs_tasks.errors import DriverError, StaleDataError
+from cavs_tasks.errors import CalibrationError, DriverError, StaleDataError
+from cavs_tasks.perception.calibration import load_calibration
+from cavs_tasks.perception.detector import DetectorConfig
 from cavs_tasks.runtime.friction_loop import FrictionModeLoop, LoopFault
 
 __all__ = ["CLOCK_MISMATCH_S", "Ros2Backend"]
@@ -60,13 +65,17 @@ class Ros2Backend:
     Args:
         config: Names, QoS, limits and timeouts.
         workspace: The box the TCP must stay in (the scene's).
+        goal: The goal sim-node's referee judges the run against.
 
     Raises:
         ConfigError: For a Fast DDS profile that is not shipped.
     """
 
-    def __init__(self, config: Ros2Config, workspace: Workspace) -> None:
+    def __init__(
+        self, config: Ros2Config, workspace: Workspace, goal: str = "tube-routine"
+    ) -> None:
         self.config = config
+        self.goal = goal
         self.session = RosSession(config.node_name, config.fastdds_profile)
         try:
             self._build(config, workspace)
@@ -142,7 +151,7 @@ class Ros2Backend:
         if not self._verdict_client.service_is_ready():
             return None
         answer = self._call(self._verdict_client, service, wait_for_service=False)
-        return None if answer is None else verdict_from_json(answer, service)
+        return None if answer is None else verdict_from_json(answer, self.goal, service)
 
     # -- start-up -----------------------------------------------------------------------
 
@@ -216,20 +225,54 @@ class Ros2Backend:
                 return False
         return self.services.stop_reason is None
 
-    def calibration(self) -> dict[Finger, float] | None:
+    def _record(self, finger: Finger, path: Path, detector: DetectorConfig) -> float:
+        record = load_calibration(path)
+        if record.finger != finger.value:
+            raise CalibrationError(
+                f"{path}: finger", f"the {finger.value} finger's record", record.finger
+            )
+        frame = self.cameras.latest(finger)
+        if frame is not None:
+            height, width = frame.image.shape[:2]
+            if (record.width_px, record.height_px) != (width, height):
+                raise CalibrationError(
+                    f"{path}: image",
+                    f"{width} x {height} px, as {self.cameras.topic(finger)} delivers",
+                    f"{record.width_px} x {record.height_px} px",
+                )
+        if record.detector != detector:
+            raise CalibrationError(
+                f"{path}: detector", "the friction loop's detector settings", record.detector
+            )
+        return record.sc_area_px
+
+    def calibration(self, detector: DetectorConfig | None = None) -> dict[Finger, float] | None:
         """The SC reference area of each finger (px), from where ``calibration.source`` says.
 
         ``sim``: sim-node's calibration service (required); ``auto``: that
-        service if it answers within the service timeout, else None; ``config``:
-        the config's ``reference_px``; ``none``: None (the tree calibrates).
+        service if it answers within the service timeout, else None; ``files``:
+        one :mod:`cavs_tasks.perception.calibration` record per finger;
+        ``config``: the config's ``reference_px``; ``none``: None (the tree
+        calibrates).
+
+        Args:
+            detector: The settings the friction loop measures with; a record
+                taken with other settings is refused.
 
         Raises:
             DriverError: If ``sim`` is chosen and the service does not answer
                 correctly; names the service.
+            CalibrationError: If a record cannot be read, is another finger's,
+                was taken at another image size than the camera's first frame,
+                or with other detector settings; names the file.
         """
         settings = self.config.calibration
         if settings.source == "config":
             return dict(settings.reference_px or {})
+        if settings.source == "files":
+            assert settings.files is not None  # checked by CalibrationSettings
+            wanted = detector or DetectorConfig()
+            return {f: self._record(f, settings.files[f], wanted) for f in FINGERS}
         if settings.source == "none":
             return None
         service = self.config.services.sim_calibration

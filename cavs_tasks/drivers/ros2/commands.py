@@ -8,10 +8,11 @@ Calibration of a ROS 2 run (the SC reference of eq. (11) for each finger)
 follows the config's ``calibration.source``: by default (``auto``) it is asked
 of sim-node's ``/cavs_sim/calibration`` service, which measures the camera
 held at d_SC with the default detector exactly as the in-process simulator
-run does; against a real robot that service is absent and the tree must
-calibrate (a ``Calibrate`` node), or the references are given in the config
-(``source: config``, ``reference_px``). No calibration file format exists in
-:mod:`cavs_tasks.perception` to read instead.
+run does; against a real robot that service is absent, and the references
+come from one :mod:`cavs_tasks.perception.calibration` record per finger
+(``source: files``; each is checked against the finger, the camera's image
+size and the detector settings), from the config (``source: config``,
+``reference_px``), or from the tree itself (a ``Calibrate`` node).
 """
 
 from __future__ import annotations
@@ -100,8 +101,10 @@ def ros2_runner(
     It connects (:class:`~cavs_tasks.drivers.ros2.backend.Ros2Backend`), waits
     for the first frame of each camera and the first states, calibrates (see
     the module docstring), builds the friction-mode loop, the tree and the
-    runner, and (with ``services.wait_for_start``) waits for
-    ``/cavs_tasks/start``. Operator steps are confirmed on
+    runner, runs the pre-flight check of the tree against the limits, and
+    (with ``services.wait_for_start``) waits for ``/cavs_tasks/start``. The
+    referee (sim-node's) judges the named task's goal, or the tube routine's
+    for a tree file. Operator steps are confirmed on
     ``/cavs_tasks/continue``. Close the backend when done.
 
     Args:
@@ -121,33 +124,44 @@ def ros2_runner(
         TreeLoadError: For a bad XML file.
         StaleDataError: If a topic delivers nothing within the start-up timeout
             (the message names it).
+        CalibrationError: If a calibration record does not fit (see above).
+        SafetyLimitError: If the pre-flight finds a command outside the limits.
         DriverError: If a required calibration service does not answer, or a
             stop is requested before the start.
     """
+    import py_trees
+
     from cavs_tasks.drivers.ros2.backend import Ros2Backend
     from cavs_tasks.drivers.ros2.config import load_config
     from cavs_tasks.errors import DriverError
     from cavs_tasks.model.geometry import CavsGeometry
+    from cavs_tasks.perception.detector import DetectorConfig
     from cavs_tasks.plan import Planner
     from cavs_tasks.runtime.recorder import Recorder
     from cavs_tasks.runtime.runner import Runner
     from cavs_tasks.runtime.session import friction_loop_for, make_controller
     from cavs_tasks.scene import load_scene
-    from cavs_tasks.trees import build_task, load_tree
+    from cavs_tasks.trees import TASKS, build_task, load_tree, preflight
 
     config = load_config(config_file)
     scene = load_scene(scene_file)
     planner = Planner(scene)
+    # The blackboard is process-wide: clear what an earlier tree left on it.
+    py_trees.blackboard.Blackboard.clear()
     if tree_file is not None:
         root = load_tree(Path(tree_file), planner, manual=manual)
+        goal = "tube-routine"
     else:
         root = build_task(task, planner, manual=manual)
+        goal = TASKS[task].goal
     geometry = CavsGeometry()
     deadband = float(getattr(make_controller(controller, geometry), "epsilon", math.nan))
-    backend = Ros2Backend(config, scene.workspace)
+    backend = Ros2Backend(config, scene.workspace, goal)
     try:
         backend.wait_ready()
-        loop = friction_loop_for(backend.robot, controller, geometry, backend.calibration())
+        # friction_loop_for measures with the default detector settings.
+        references = backend.calibration(DetectorConfig())
+        loop = friction_loop_for(backend.robot, controller, geometry, references)
         backend.attach(loop, deadband)
         recorder = Recorder(loop, backend.gripper) if record else None
 
@@ -158,6 +172,7 @@ def ros2_runner(
 
         runner = Runner(root, backend, loop, planner, backend.operator, settings, recorder, ticked)
         runner.setup()
+        preflight(root, planner, backend.robot)
         if not backend.wait_for_start():
             raise DriverError(
                 config.services.start, "a call to start the run", backend.services.stop_reason

@@ -54,7 +54,7 @@ DEFAULT_CONFIG_FILE = Path(__file__).resolve().parent / "default.yaml"
 ARM_COMMANDS = ("joint_trajectory", "cartesian")
 """How the arm is commanded: UR joint trajectories (through the IK) or Cartesian targets."""
 
-CALIBRATION_SOURCES = ("auto", "sim", "config", "none")
+CALIBRATION_SOURCES = ("auto", "sim", "files", "config", "none")
 """Where the SC reference of each finger comes from (see :class:`CalibrationSettings`)."""
 
 IMAGE_DECODES = ("cdr", "message")
@@ -127,7 +127,7 @@ def _merge(base: Mapping[str, Any], override: Mapping[str, Any], path: str) -> d
         field = f"{path}.{key}"
         if key not in base:
             raise ConfigError(field, f"one of the keys {sorted(base)}", key)
-        if isinstance(base[key], Mapping) and key != "reference_px":
+        if isinstance(base[key], Mapping):
             if not isinstance(value, Mapping):
                 raise ConfigError(field, "a mapping", value)
             out[key] = _merge(base[key], value, field)
@@ -266,24 +266,29 @@ class CalibrationSettings:
 
     Args:
         source: ``sim``: sim-node's calibration service (required); ``auto``: that
-            service if it answers, else none; ``config``: ``reference_px``;
-            ``none``: the tree calibrates (a Calibrate node).
+            service if it answers, else none; ``files``: the records ``files``;
+            ``config``: ``reference_px``; ``none``: the tree calibrates (a
+            Calibrate node).
+        files: One calibration record per finger
+            (:mod:`cavs_tasks.perception.calibration` YAML), for ``files``.
         reference_px: SC reference area per finger, px (for ``config``).
 
     Raises:
-        ConfigError: If ``config`` is chosen without both references.
+        ConfigError: If ``files`` or ``config`` is chosen without what it reads.
     """
 
     source: str
+    files: Mapping[Finger, Path] | None
     reference_px: Mapping[Finger, float] | None
 
     def __post_init__(self) -> None:
-        if self.source == "config" and self.reference_px is None:
-            raise ConfigError(
-                "ros2.calibration.reference_px",
-                "{left: px, right: px} when source is config",
-                None,
-            )
+        for source, key in (("files", "files"), ("config", "reference_px")):
+            if self.source == source and getattr(self, key) is None:
+                raise ConfigError(
+                    f"ros2.calibration.{key}",
+                    f"{{left: ..., right: ...}} when source is {source}",
+                    None,
+                )
 
 
 @dataclass(frozen=True)
@@ -368,7 +373,15 @@ def _gripper(s: _Section) -> GripperJoints:
     )
 
 
-def _calibration(s: _Section) -> CalibrationSettings:
+def _calibration(s: _Section, base_dir: Path) -> CalibrationSettings:
+    raw_files = s.raw("files")
+    files: dict[Finger, Path] | None = None
+    if raw_files is not None:
+        files = {}
+        for f, value in _finger_map(raw_files, s.field("files"), "path").items():
+            if not isinstance(value, str) or not value:
+                raise ConfigError(s.field(f"files.{f.value}"), "a calibration file path", value)
+            files[f] = base_dir / Path(value).expanduser()
     raw = s.raw("reference_px")
     refs: dict[Finger, float] | None = None
     if raw is not None:
@@ -384,7 +397,9 @@ def _calibration(s: _Section) -> CalibrationSettings:
                     s.field(f"reference_px.{f.value}"), "a positive red area in px", value
                 )
             refs[f] = float(value)
-    return CalibrationSettings(source=s.text("source", CALIBRATION_SOURCES), reference_px=refs)
+    return CalibrationSettings(
+        source=s.text("source", CALIBRATION_SOURCES), files=files, reference_px=refs
+    )
 
 
 def _sim_node(s: _Section) -> SimNodeSettings:
@@ -402,7 +417,7 @@ def _sim_node(s: _Section) -> SimNodeSettings:
     )
 
 
-def _parse(data: Mapping[str, Any]) -> Ros2Config:
+def _parse(data: Mapping[str, Any], base_dir: Path) -> Ros2Config:
     root = _Section(data, "ros2")
     version = root.raw("schema_version")
     if version != SCHEMA_VERSION:
@@ -450,7 +465,7 @@ def _parse(data: Mapping[str, Any]) -> Ros2Config:
             diagnostics_period_s=reporting.number("diagnostics_period_s", 0.0, 3600.0),
             delivery_window_s=reporting.number("delivery_window_s", 0.0, 3600.0),
         ),
-        calibration=_calibration(root.sub("calibration")),
+        calibration=_calibration(root.sub("calibration"), base_dir),
         sim_node=_sim_node(root.sub("sim_node")),
     )
 
@@ -479,7 +494,8 @@ def load_config(
     """The shipped defaults, overridden by the file ``path`` and then by ``overrides``.
 
     Args:
-        path: A YAML file with any subset of ``default.yaml``'s keys (None: defaults only).
+        path: A YAML file with any subset of ``default.yaml``'s keys (None: defaults
+            only). Relative calibration file paths are taken from its folder.
         overrides: A nested mapping applied last, with the same keys (for tests and
             command-line options).
 
@@ -488,8 +504,10 @@ def load_config(
             version or a bad value; the message names the dotted field.
     """
     data: dict[str, Any] = dict(_read(DEFAULT_CONFIG_FILE))
+    base_dir = Path.cwd()
     if path is not None:
         data = _merge(data, _read(Path(path)), "ros2")
+        base_dir = Path(path).resolve().parent
     if overrides:
         data = _merge(data, overrides, "ros2")
-    return _parse(data)
+    return _parse(data, base_dir)

@@ -76,8 +76,9 @@ arm:
 
 gripper:
   joint_names: {left: gripper_left_finger_joint, right: gripper_right_finger_joint}
-  min_m: 0.0                   # finger travel (drivers/base: from the centre plane, opening
-  max_m: 0.020                 # positive); the simulator's GripperSettings
+  min_m: -0.004                # finger travel (drivers/base: undeformed CAVS surface from the
+  max_m: 0.020                 # centre plane, opening positive); the simulator's GripperSettings
+                               # (sim-node's gripper takes these values)
 
 reporting:
   status_rate_hz: 30.0         # r_img and friction mode are published at up to this rate
@@ -85,7 +86,11 @@ reporting:
   delivery_window_s: 2.0       # the delivery rate is counted over this window
 
 calibration:
-  source: auto                 # auto: sim-node's service if offered, else none; sim; config; none
+  source: auto                 # auto: sim-node's service if offered, else none (the tree
+                               # calibrates); sim (required); files; config; none
+  files: null                  # {left: PATH, right: PATH}: perception calibration records
+                               # (cavs_tasks/perception/calibration.py), for source: files;
+                               # relative to this file's folder
   reference_px: null           # {left: px, right: px}: SC reference red areas, for source: config
 
 sim_node:

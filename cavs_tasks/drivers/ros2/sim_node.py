@@ -26,7 +26,8 @@ Accepted, as a robot would:
   counted (the referee reports it), and the node carries on.
 
 Services (std_srvs/Trigger, JSON in the message): ``/cavs_sim/verdict``, the
-referee's verdict of the run so far, and ``/cavs_sim/calibration``, each
+referee's verdict of the run so far against every goal of
+:data:`cavs_tasks.goals.GOALS` (the client takes its task's), and ``/cavs_sim/calibration``, each
 finger's SC reference red area (the camera held at d_SC, measured with the
 default :class:`~cavs_tasks.perception.detector.RedAreaDetector`, as
 :func:`~cavs_tasks.runtime.session.sim_calibration` does in-process).
@@ -82,9 +83,10 @@ from cavs_tasks.drivers.ros2.conversions import (
 )
 from cavs_tasks.drivers.ros2.node import RosSession
 from cavs_tasks.drivers.ros2.qos import qos_profile
-from cavs_tasks.drivers.ros2.sim_protocol import calibration_to_json, verdict_to_json
+from cavs_tasks.drivers.ros2.sim_protocol import calibration_to_json, verdicts_to_json
 from cavs_tasks.drivers.sim import ArmLimits, CameraSettings, GripperSettings, SimConfig, SimWorld
 from cavs_tasks.errors import CavsError, ConfigError
+from cavs_tasks.goals import GOALS
 from cavs_tasks.kinematics import UR5, forward_pose, inverse, nearest, unwrap_near
 from cavs_tasks.perception.detector import RedAreaDetector
 from cavs_tasks.runtime.session import sim_calibration
@@ -297,10 +299,14 @@ class SimNode:
     def _on_verdict(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         answer = None
         if self._running.is_set():
-            answer = self._ask(lambda: verdict_to_json(self.world.verdict()))
+            answer = self._ask(self._verdicts)
         response.success = answer is not None
         response.message = answer if answer is not None else "the simulation is not running"
         return response
+
+    def _verdicts(self) -> str:
+        """The referee's verdict against every goal (physics thread)."""
+        return verdicts_to_json({name: self.world.verdict(goal) for name, goal in GOALS.items()})
 
     def _on_calibration(
         self, request: Trigger.Request, response: Trigger.Response

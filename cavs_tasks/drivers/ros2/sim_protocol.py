@@ -1,7 +1,9 @@
-"""The JSON of sim-node's std_srvs/Trigger answers: the referee's verdict and the SC references.
+"""The JSON of sim-node's std_srvs/Trigger answers: the referee's verdicts and the SC references.
 
-Shared by sim-node (which writes them) and the backend (which reads them);
-pure, no rclpy.
+The verdict service answers with the referee's verdict against every goal of
+:data:`cavs_tasks.goals.GOALS` (sim-node cannot know which task a client
+runs); the client picks its task's. Shared by sim-node (which writes them) and
+the backend (which reads them); pure, no rclpy.
 """
 
 from __future__ import annotations
@@ -16,20 +18,27 @@ from cavs_tasks.drivers.sim.referee import Verdict
 from cavs_tasks.drivers.sim.tube import TubeEvent
 from cavs_tasks.errors import DriverError
 
-__all__ = ["calibration_from_json", "calibration_to_json", "verdict_from_json", "verdict_to_json"]
+__all__ = [
+    "calibration_from_json",
+    "calibration_to_json",
+    "verdict_from_json",
+    "verdicts_to_json",
+]
 
 
-def verdict_to_json(verdict: Verdict) -> str:
-    """The verdict as one JSON object (events included)."""
-    return json.dumps(
-        {
-            "success": verdict.success,
-            "reasons": list(verdict.reasons),
-            "wrap_deg": verdict.wrap_deg,
-            "refused_commands": verdict.refused_commands,
-            "events": [{"t": e.t, "kind": e.kind, "text": e.text} for e in verdict.events],
-        }
-    )
+def _verdict_dict(verdict: Verdict) -> dict[str, Any]:
+    return {
+        "success": verdict.success,
+        "reasons": list(verdict.reasons),
+        "wrap_deg": verdict.wrap_deg,
+        "refused_commands": verdict.refused_commands,
+        "events": [{"t": e.t, "kind": e.kind, "text": e.text} for e in verdict.events],
+    }
+
+
+def verdicts_to_json(verdicts: Mapping[str, Verdict]) -> str:
+    """The verdict against each named goal, as one JSON object ``{"goals": {name: ...}}``."""
+    return json.dumps({"goals": {name: _verdict_dict(v) for name, v in verdicts.items()}})
 
 
 def _load(text: str, field: str) -> Mapping[str, Any]:
@@ -42,13 +51,17 @@ def _load(text: str, field: str) -> Mapping[str, Any]:
     return data
 
 
-def verdict_from_json(text: str, field: str = "verdict") -> Verdict:
-    """The verdict of :func:`verdict_to_json`'s text.
+def verdict_from_json(text: str, goal: str, field: str = "verdict") -> Verdict:
+    """The verdict against ``goal`` in :func:`verdicts_to_json`'s text.
 
     Raises:
-        DriverError: If the text is not such a verdict; names ``field``.
+        DriverError: If the text holds no such verdict; names ``field``.
     """
-    data = _load(text, field)
+    goals = _load(text, field).get("goals")
+    data = goals.get(goal) if isinstance(goals, Mapping) else None
+    if not isinstance(data, Mapping):
+        listed = sorted(goals) if isinstance(goals, Mapping) else []
+        raise DriverError(f"{field}.goals", f"a verdict for the goal {goal!r}", listed)
     try:
         events = tuple(
             TubeEvent(float(e["t"]), str(e["kind"]), str(e["text"])) for e in data["events"]
