@@ -7,6 +7,7 @@ job of ``cavs-tasks run`` and of the integration tests.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
@@ -122,18 +123,7 @@ def sim_runner(
     """
     scene = scene or load_scene(scene_file)
     planner = Planner(scene)
-    base = config or SimConfig()
-    cfg = SimConfig(
-        seed=seed,
-        physics_rate_hz=base.physics_rate_hz,
-        tube=base.tube,
-        arm=base.arm,
-        gripper=base.gripper,
-        camera=base.camera,
-        geometry=base.geometry,
-        force_curve=base.force_curve,
-        friction=base.friction,
-    )
+    cfg = dataclasses.replace(config or SimConfig(), seed=seed)
     world = SimWorld(scene, cfg)
     # The blackboard is process-wide: clear what an earlier tree left on it.
     py_trees.blackboard.Blackboard.clear()

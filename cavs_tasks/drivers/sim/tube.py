@@ -90,7 +90,6 @@ class TubeModel:
     hook_a_on: bool = True
     hook_b_on: bool = False
     held: bool = False
-    grasped_once: bool = False
     s_g: float = 0.0
     a: float = 0.0
     sigma: int = 0
@@ -152,7 +151,6 @@ class TubeModel:
     def grasp(self, t: float, s: float, lateral: float, vertical: float) -> None:
         """Both fingers have just closed on material point ``s``."""
         self.held = True
-        self.grasped_once = True
         self.s_g = min(max(s, MIN_PIECE_M), self.length - MIN_PIECE_M)
         self.lateral_offset = lateral
         self.v_offset = vertical
