@@ -1,6 +1,7 @@
-"""Red-area detector against the straightforward HSV pipeline, at 640 x 480.
+"""Red-area detector against the straightforward HSV pipeline, at 640 x 480 by default.
 
-Run: ``.venv/bin/python -m benchmarks.bench_red_area``. Times, in the same
+Run: ``.venv/bin/python -m benchmarks.bench_red_area`` (``--size 320x240`` for
+the simulator's frames). Times, in the same
 run, on rendered noisy frames (12 deformations from 0.5 to 3.9 mm, cycled),
 A: interleaved call by call, each round on a fresh copy of the frame (the
 copy stands for the camera driver delivering it; this is the RESULT line);
@@ -89,14 +90,27 @@ def _blocks(
     return {name: statistics.median(ts) * 1e3 for name, ts in times.items()}
 
 
+def _size(text: str) -> tuple[int, int]:
+    """``WxH`` as (width, height) in px."""
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WxH, e.g. 320x240, got {text!r}") from None
+    if width < 16 or height < 16:
+        raise argparse.ArgumentTypeError(f"expected at least 16x16, got {text!r}")
+    return width, height
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=3000, help="timed calls per method")
     parser.add_argument("--noise", type=float, default=6.0, help="sensor noise, DN")
+    parser.add_argument("--size", type=_size, default=(640, 480), help="frame WxH, px")
     args = parser.parse_args(argv)
 
+    width, height = args.size
     config = RenderConfig(
-        width_px=640, height_px=480, noise_sigma_dn=args.noise, highlights=4, seed=7
+        width_px=width, height_px=height, noise_sigma_dn=args.noise, highlights=4, seed=7
     )
     renderer = FingertipRenderer(config)
     frames = [renderer.render(float(d)) for d in D_MM]
@@ -107,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         "detector": detector.red_area,
         "frame copy": np.copy,
     }
-    for frame in frames:  # warm-up: caches, constant arrays, OpenCV threads
+    for frame in frames:  # warm-up: caches, OpenCV threads
         for fn in methods.values():
             fn(frame)
     med = _interleaved(methods, frames, args.rounds)
@@ -120,7 +134,10 @@ def main(argv: list[str] | None = None) -> int:
     speedup = med["baseline (HSV)"] / med["detector"]
     copy_multiple = med["detector"] / med["frame copy"]
 
-    print(f"640 x 480 frames, {args.noise:g} DN noise, 4 highlights, {args.rounds} calls each")
+    print(
+        f"{width} x {height} frames, {args.noise:g} DN noise, 4 highlights, "
+        f"{args.rounds} calls each"
+    )
     print("A: interleaved call by call on fresh frame copies (RESULT); B: blocks of 50 calls")
     header = f"{'method':<16} {'A ms':>8} {'A x copy':>9} {'B ms':>8} {'B x copy':>9}"
     print(f"{header} {'max |r err|':>12}")

@@ -1,4 +1,4 @@
-"""The red area of a fingertip frame, to sub-pixel accuracy, in about three frame passes.
+"""The red area of a fingertip frame, to sub-pixel accuracy, in one compiled frame pass.
 
 The quantity the paper thresholds (Sec. IV-B) is the red area the camera sees.
 This detector measures it without an HSV conversion:
@@ -26,16 +26,21 @@ This detector measures it without an HSV conversion:
    background sigmas above b (to about 0.25 with 8 DN noise at gain 1).
    Interior pixels saturate at 1, so an error in r hardly matters.
 
-The sum of the ramp is formed without writing it. With u = sat(R - G) and
-t_lo >= 0, clip(u - t_lo, 0, D) = (|u - t_lo| - |u - t_hi| + D) / 2 for
-D = t_hi - t_lo, so the area is (L(t_lo) - L(t_hi) + N D) / (2 D), where
-L(t) is one ``cv2.norm(NORM_L1)`` of u against a constant array. u itself
-is one ``cv2.subtract`` of two shifted views of the interleaved B, G, R bytes
-(R of pixel i lines up with G of pixel i): no ``cv2.split`` copy. Only every
-third byte of u is a pixel's redness; the constant arrays hold 0 at the other
-two, whose terms then cancel between the two norms. Per frame that is one
-write of 3N bytes and two reads of 6N, done in chunks that stay in the L2
-cache; the constant arrays are cached per (size, threshold). Measured by
+The frame is measured in one call of numba kernels, compiled for explicit
+signatures when the module is imported; the machine code is cached on disk
+next to the module, so only the first import after a change to this file
+compiles (about 4 s); later imports take about 0.5 s, importing numba
+included. The level rows' histogram and split cost about 1.5 us. The ramp
+ends are integers with 1 <= t_lo < t_hi <= 255, and with u = sat(R - G) =
+max(R, G) - G, clip(x - t_lo, 0, D) = min(sat(u - t_lo), D) for
+D = t_hi - t_lo: three uint8 operations. In blocks of 4096 pixels, LLVM
+vectorises them over the interleaved B, G, R bytes, 32 pixels at a time
+(byte shuffles split G and R), writing one byte a pixel to a buffer in the
+L1 cache that a second loop sums. The sum is an integer and the area is it
+over D, so it does not depend on the summation order. Per frame that is one
+read of the frame: at 640 x 480 1.5 to 1.8 frame copies' time (65-80 us
+against about 0.7 ms for the HSV pipeline), at 320 x 240 about 2 (12-17 us
+against 0.17-0.25 ms), on a loaded 2-core machine. Measured by
 ``benchmarks/bench_red_area.py``.
 
 Specular highlights on a red face are white, so they read as not red: the
@@ -46,13 +51,12 @@ keep the pass count low. The tests and the benchmark measure the bias.
 
 from __future__ import annotations
 
-import itertools
 import math
-from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple, TypeVar, cast
 
-import cv2
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -60,8 +64,6 @@ from cavs_tasks.errors import ConfigError
 from cavs_tasks.perception.image import BgrImage, check_bgr_image
 
 __all__ = ["DetectorConfig", "RedAreaDetector", "RedLevels"]
-
-IntArray = npt.NDArray[np.int64]
 
 
 @dataclass(frozen=True)
@@ -103,15 +105,11 @@ class DetectorConfig:
             of the default paint on the default background at gain 1
             ((185 - 40) - (115 - 135)).
         threshold_step_dn: The ramp ends are multiples of this (t_lo rounded
-            up, to stay above the noise), so that frames share a few cached
-            constant arrays. 4 DN moves the ramp centre by at most 2 DN,
-            0.012 px per edge pixel at the default contrast of 165 DN.
-        chunk_px: Pixels processed per chunk. 65536 (192 kB of work buffer)
-            keeps the buffer and the constant arrays in a 2 MB L2 cache
-            between the subtraction and the two norms; measured 1.7x faster
-            than one pass over a 640 x 480 frame.
-        cache_size: Constant threshold arrays kept (each 3 bytes a pixel of
-            a chunk).
+            up, to stay above the noise). 4 DN moves the ramp centre by at
+            most 2 DN, 0.012 px per edge pixel at the default contrast of
+            165 DN; it was chosen when the ramp was summed with cached
+            constant arrays, one per threshold, and is kept so that the area
+            of a frame is the same as then. 1 follows the levels exactly.
     """
 
     min_contrast_dn: float = 40.0
@@ -125,8 +123,6 @@ class DetectorConfig:
     isodata_iterations: int = 8
     fallback_contrast_dn: float = 165.0
     threshold_step_dn: int = 4
-    chunk_px: int = 65536
-    cache_size: int = 16
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.min_contrast_dn) and 1 <= self.min_contrast_dn <= 255):
@@ -166,10 +162,6 @@ class DetectorConfig:
             raise ConfigError(
                 "detector.threshold_step_dn", "an integer in [1, 64]", self.threshold_step_dn
             )
-        if not 1 <= self.chunk_px <= 2**24:
-            raise ConfigError("detector.chunk_px", "an integer in [1, 2**24]", self.chunk_px)
-        if self.cache_size < 2:
-            raise ConfigError("detector.cache_size", "an integer >= 2", self.cache_size)
 
 
 class RedLevels(NamedTuple):
@@ -183,17 +175,11 @@ class RedLevels(NamedTuple):
     """Standard deviation of x over the non-red pixels."""
 
 
-#: Frames with fewer pixels are measured with numpy (and no chunk is shorter).
-_MIN_PASS_PX = 64
-
-_BINS = np.arange(-255, 256, dtype=np.int64)
-_BINS_SQ = _BINS**2
-
-
 class RedAreaDetector:
     """Measures the red area of BGR frames, with fractional edge pixels.
 
-    Not thread-safe: it reuses one work buffer and a cache between calls.
+    Keeps no state between frames; the kernels release the GIL, so frames
+    may be measured from several threads at once.
 
     Args:
         config: Settings; the defaults suit the frames of
@@ -201,9 +187,23 @@ class RedAreaDetector:
     """
 
     def __init__(self, config: DetectorConfig | None = None) -> None:
-        self.config = config or DetectorConfig()
-        self._u: npt.NDArray[np.uint8] = np.zeros(0, np.uint8)
-        self._consts: OrderedDict[tuple[int, int], npt.NDArray[np.uint8]] = OrderedDict()
+        self.config = cfg = config or DetectorConfig()
+        self._level_args = (
+            int(cfg.quick_rows),
+            int(cfg.sample_px),
+            float(cfg.min_contrast_dn),
+            float(cfg.core_fraction),
+            int(cfg.isodata_iterations),
+            int(cfg.min_core_px),
+        )
+        self._args = (
+            *self._level_args,
+            float(cfg.edge_margin),
+            float(cfg.max_edge_margin),
+            float(cfg.noise_k),
+            float(cfg.fallback_contrast_dn),
+            int(cfg.threshold_step_dn),
+        )
 
     def red_area(self, frame: BgrImage) -> float:
         """The red area of ``frame``, px: the sum of per-pixel red fractions.
@@ -218,46 +218,7 @@ class RedAreaDetector:
             FrameError: If the frame is not a non-empty H x W x 3 uint8 array.
         """
         frame = np.ascontiguousarray(check_bgr_image(frame))
-        t_lo, t_hi = self._ramp(self._levels_of(frame))
-        span = t_hi - t_lo
-        n = frame.shape[0] * frame.shape[1]
-        if n < _MIN_PASS_PX:
-            # OpenCV's bindings read arrays this short as scalars: use numpy.
-            x = frame[..., 2].astype(np.int64) - frame[..., 1]
-            return float(np.clip(x - t_lo, 0, span).sum() / span)
-        flat = frame.reshape(-1)
-        size = 3 * n - 2  # byte 3i of R-view minus G-view is pixel i
-        chunk = min(self.config.chunk_px * 3, size)
-        bounds = [*range(0, size, chunk), size]
-        if len(bounds) > 2 and bounds[-1] - bounds[-2] < 3 * _MIN_PASS_PX:
-            del bounds[-2]  # no tiny last chunk: it joins the one before
-        longest = max(b - a for a, b in itertools.pairwise(bounds))
-        if self._u.size < longest:
-            self._u = np.empty(longest, np.uint8)
-        u = self._u
-        c_lo, c_hi = self._const(longest, t_lo), self._const(longest, t_hi)
-        diff = 0.0
-        # Chunks keep u and the constants in the L2 cache between the passes.
-        for start, end in itertools.pairwise(bounds):
-            m = end - start
-            part = u[:m]
-            cv2.subtract(flat[start + 2 : end + 2], flat[start + 1 : end + 1], dst=part)
-            diff += cv2.norm(part, c_lo[:m], cv2.NORM_L1) - cv2.norm(part, c_hi[:m], cv2.NORM_L1)
-        return float((diff + n * span) / (2 * span))
-
-    def _const(self, size: int, value: int) -> npt.NDArray[np.uint8]:
-        """A cached array of ``size`` bytes holding ``value`` at every third byte, else 0."""
-        key = (size, value)
-        const = self._consts.get(key)
-        if const is None:
-            const = np.zeros(size, np.uint8)
-            const[::3] = value
-            self._consts[key] = const
-            while len(self._consts) > self.config.cache_size:
-                self._consts.popitem(last=False)
-        else:
-            self._consts.move_to_end(key)
-        return const
+        return _red_area(frame, *self._args)
 
     def thresholds(self, frame: BgrImage) -> tuple[int, int]:
         """The ramp (t_lo, t_hi) in x = R - G for ``frame``, DN; 1 <= t_lo < t_hi.
@@ -267,7 +228,8 @@ class RedAreaDetector:
         Raises:
             FrameError: If the frame is not a non-empty H x W x 3 uint8 array.
         """
-        return self._ramp(self._levels_of(check_bgr_image(frame)))
+        frame = np.ascontiguousarray(check_bgr_image(frame))
+        return _thresholds(frame, *self._args)
 
     def levels(self, frame: BgrImage) -> RedLevels | None:
         """Background and red levels of x on evenly spaced rows, or None if they hold no red.
@@ -275,75 +237,223 @@ class RedAreaDetector:
         Raises:
             FrameError: If the frame is not a non-empty H x W x 3 uint8 array.
         """
-        found = self._levels_of(check_bgr_image(frame))
+        frame = np.ascontiguousarray(check_bgr_image(frame))
+        found = RedLevels(*_levels(frame, *self._level_args))
         return None if math.isnan(found.red) else found
 
-    def _ramp(self, levels: RedLevels) -> tuple[int, int]:
-        """Integer ramp ends from the levels; a NaN red level means b + fallback contrast."""
-        cfg = self.config
-        if math.isnan(levels.red):
-            contrast = cfg.fallback_contrast_dn
-        else:
-            contrast = levels.red - levels.background
-        margin = max(cfg.edge_margin, cfg.noise_k * levels.noise / contrast)
-        margin = min(margin, cfg.max_edge_margin)
-        q = cfg.threshold_step_dn
-        t_lo = min(max(q * math.ceil((levels.background + margin * contrast) / q), 1), 254)
-        t_hi = min(max(q * round((levels.background + (1 - margin) * contrast) / q), t_lo + 1), 255)
-        return t_lo, t_hi
 
-    def _levels_of(self, frame: BgrImage) -> RedLevels:
-        """Levels without the input check; red is NaN when no red was found.
+# The compiled kernels. Frames are C-contiguous H x W x 3 arrays, read-only
+# ones (camera buffers) included; the kernels read their bytes flat.
 
-        Tries ``quick_rows`` rows first (enough for red that spans the
-        height, as the CAVS faces do), then rows holding ``sample_px`` pixels.
-        """
-        h, w, _ = frame.shape
-        quick = self.config.quick_rows
-        full = max(1, -(-self.config.sample_px // w))
-        found = RedLevels(0.0, math.nan, 0.0)
-        for count in (quick, full) if 0 < quick < full else (full,):
-            # Whole rows: sequential reads stay fast when the frame is not cached.
-            step = max(1, h // count)
-            rows = frame[step // 2 :: step]
-            x = np.subtract(rows[..., 2], rows[..., 1], dtype=np.int16)
-            x += 255
-            found = self._split(np.bincount(x.ravel(), minlength=511))
-            if not math.isnan(found.red):
-                break
-        return found
+_F = TypeVar("_F", bound=Callable[..., Any])
 
-    def _split(self, hist: IntArray) -> RedLevels:
-        """Two-class levels from a histogram of x over -255..255 (isodata split).
 
-        Without a red class, the background is the whole histogram and red is NaN.
-        """
-        cfg = self.config
-        acc = np.add.accumulate  # the ufunc method: less call overhead than np.cumsum
-        n = acc(hist)
-        s = acc(hist * _BINS)
-        q = acc(hist * _BINS_SQ)
-        total_n, total_s = int(n[510]), int(s[510])
-        k = min(max(math.floor(total_s / total_n) + 255, 0), 510)  # between the modes
-        red = math.nan
-        for _ in range(cfg.isodata_iterations + 1):
-            nk = int(n[k])
-            if nk in (0, total_n):
-                break
-            b = int(s[k]) / nk
-            r1 = (total_s - int(s[k])) / (total_n - nk)
-            k_next = min(max(math.floor((b + r1) / 2) + 255, 0), 510)
-            if k_next == k:
-                if r1 - b >= cfg.min_contrast_dn:
-                    kc = min(math.floor(b + cfg.core_fraction * (r1 - b)) + 255, 510)
-                    n_core = total_n - int(n[kc])
-                    if n_core >= cfg.min_core_px:
-                        red = (total_s - int(s[kc])) / n_core
-                break
-            k = k_next
-        if math.isnan(red):
-            k = 510  # no red: the whole histogram is background
-        nk = int(n[k])
-        mean = int(s[k]) / nk
-        var = max(float(q[k]) / nk - mean * mean, 0.0)
-        return RedLevels(background=mean, red=red, noise=math.sqrt(var))
+def _kernel(signature: str) -> Callable[[_F], _F]:
+    """``numba.njit`` compiled now for ``signature``, cached on disk, releasing the GIL."""
+    return cast(Callable[[_F], _F], numba.njit(signature, cache=True, nogil=True))
+
+
+# Signatures in numba's type names.
+_FRAME = "Array(uint8, 3, 'C', readonly=True)"
+_PIXELS = "Array(uint8, 1, 'C', readonly=True)"
+_LEVEL_ARGS = "int64, int64, float64, float64, int64, int64"
+_RAMP_ARGS = "float64, float64, float64, float64, int64"
+_LEVELS = "UniTuple(float64, 3)"  # (b, r, noise)
+_RAMP = "UniTuple(int64, 2)"  # (t_lo, t_hi)
+
+#: Pixels per block of the ramp sum. 4096 keeps a block (12 kB) and its
+#: ramp bytes (4 kB) in a 32 kB L1 cache; its uint32 sum cannot overflow
+#: (4096 x 254 < 2**32). Measured 1.6x faster than a single loop.
+_BLOCK_PX = 4096
+
+
+@_kernel(f"int64[::1]({_FRAME}, int64)")
+def _histogram(frame: BgrImage, rows: int) -> npt.NDArray[np.int64]:
+    """Counts of x = R - G over -255..255 (index x + 255) on ``rows`` evenly spaced rows.
+
+    Whole rows: sequential reads stay fast when the frame is not cached.
+    """
+    height, width, _ = frame.shape
+    step = max(1, height // rows)
+    hist = np.zeros(511, np.int64)
+    for y in range(step // 2, height, step):
+        row = frame[y].reshape(-1)
+        for i in range(width):
+            hist[np.int64(row[3 * i + 2]) - np.int64(row[3 * i + 1]) + 255] += 1
+    return hist
+
+
+@_kernel(f"{_LEVELS}(int64[::1], float64, float64, int64, int64)")
+def _split(
+    hist: npt.NDArray[np.int64],
+    min_contrast_dn: float,
+    core_fraction: float,
+    isodata_iterations: int,
+    min_core_px: int,
+) -> tuple[float, float, float]:
+    """(b, r, noise) from a histogram of x over -255..255 (isodata split).
+
+    Without a red class, the background is the whole histogram and r is NaN.
+    """
+    n, s, q = np.empty((3, 511), np.int64)  # cumulative count, sum of x and of x**2
+    cn = cs = cq = 0
+    for i in range(511):
+        x = i - 255
+        cn += hist[i]
+        cs += hist[i] * x
+        cq += hist[i] * x * x
+        n[i], s[i], q[i] = cn, cs, cq
+    total_n, total_s = cn, cs
+    k = min(max(math.floor(total_s / total_n) + 255, 0), 510)  # between the modes
+    red = math.nan
+    for _ in range(isodata_iterations + 1):
+        nk = n[k]
+        if nk in (0, total_n):
+            break
+        b = s[k] / nk
+        r1 = (total_s - s[k]) / (total_n - nk)
+        k_next = min(max(math.floor((b + r1) / 2) + 255, 0), 510)
+        if k_next == k:
+            if r1 - b >= min_contrast_dn:
+                kc = min(math.floor(b + core_fraction * (r1 - b)) + 255, 510)
+                n_core = total_n - n[kc]
+                if n_core >= min_core_px:
+                    red = (total_s - s[kc]) / n_core
+            break
+        k = k_next
+    if math.isnan(red):
+        k = 510  # no red: the whole histogram is background
+    nk = n[k]
+    mean = s[k] / nk
+    var = max(q[k] / nk - mean * mean, 0.0)
+    return mean, red, math.sqrt(var)
+
+
+@_kernel(f"{_LEVELS}({_FRAME}, {_LEVEL_ARGS})")
+def _levels(
+    frame: BgrImage,
+    quick_rows: int,
+    sample_px: int,
+    min_contrast_dn: float,
+    core_fraction: float,
+    isodata_iterations: int,
+    min_core_px: int,
+) -> tuple[float, float, float]:
+    """(b, r, noise) on ``quick_rows`` rows, or if they hold no red core, rows of ``sample_px``."""
+    width = frame.shape[1]
+    full = max(1, (sample_px + width - 1) // width)
+    if 0 < quick_rows < full:
+        hist = _histogram(frame, quick_rows)
+        found = _split(hist, min_contrast_dn, core_fraction, isodata_iterations, min_core_px)
+        if not math.isnan(found[1]):
+            return found
+    hist = _histogram(frame, full)
+    return _split(hist, min_contrast_dn, core_fraction, isodata_iterations, min_core_px)
+
+
+@_kernel(f"{_RAMP}({_LEVELS}, {_RAMP_ARGS})")
+def _ramp(
+    levels: tuple[float, float, float],
+    edge_margin: float,
+    max_edge_margin: float,
+    noise_k: float,
+    fallback_contrast_dn: float,
+    threshold_step_dn: int,
+) -> tuple[int, int]:
+    """Integer ramp ends (t_lo, t_hi) from (b, r, noise); a NaN r means b + fallback contrast."""
+    background, red, noise = levels
+    contrast = fallback_contrast_dn if math.isnan(red) else red - background
+    margin = min(max(edge_margin, noise_k * noise / contrast), max_edge_margin)
+    q = threshold_step_dn
+    t_lo = min(max(q * math.ceil((background + margin * contrast) / q), 1), 254)
+    t_hi = min(max(q * round((background + (1 - margin) * contrast) / q), t_lo + 1), 255)
+    return t_lo, t_hi
+
+
+@_kernel(f"{_RAMP}({_FRAME}, {_LEVEL_ARGS}, {_RAMP_ARGS})")
+def _thresholds(
+    frame: BgrImage,
+    quick_rows: int,
+    sample_px: int,
+    min_contrast_dn: float,
+    core_fraction: float,
+    isodata_iterations: int,
+    min_core_px: int,
+    edge_margin: float,
+    max_edge_margin: float,
+    noise_k: float,
+    fallback_contrast_dn: float,
+    threshold_step_dn: int,
+) -> tuple[int, int]:
+    """The ramp (t_lo, t_hi) of a frame: :func:`_levels`, then :func:`_ramp`."""
+    found = _levels(
+        frame,
+        quick_rows,
+        sample_px,
+        min_contrast_dn,
+        core_fraction,
+        isodata_iterations,
+        min_core_px,
+    )
+    return _ramp(
+        found, edge_margin, max_edge_margin, noise_k, fallback_contrast_dn, threshold_step_dn
+    )
+
+
+@_kernel(f"int64({_PIXELS}, int64, int64)")
+def _ramp_sum(pixels: npt.NDArray[np.uint8], t_lo: int, span: int) -> int:
+    """Sum over pixels of clip(R - G - t_lo, 0, span), for 1 <= t_lo, span and t_lo + span <= 255.
+
+    Block by block: the first loop only reads and writes bytes, so LLVM splits
+    G and R with byte shuffles 32 pixels at a time; the second sums the block.
+    """
+    lo = np.uint8(t_lo)
+    d = np.uint8(span)
+    n = pixels.size // 3
+    ramp = np.empty(_BLOCK_PX, np.uint8)
+    total = 0
+    for start in range(0, n, _BLOCK_PX):
+        block = pixels[3 * start : 3 * min(start + _BLOCK_PX, n)]
+        m = block.size // 3
+        for i in range(m):
+            g = block[3 * i + 1]
+            u = np.uint8(max(block[3 * i + 2], g) - g)  # sat(R - G)
+            ramp[i] = min(np.uint8(max(u, lo) - lo), d)  # min(sat(u - t_lo), D)
+        acc = np.uint32(0)
+        for i in range(m):
+            acc = np.uint32(acc + ramp[i])
+        total += int(acc)
+    return total
+
+
+@_kernel(f"float64({_FRAME}, {_LEVEL_ARGS}, {_RAMP_ARGS})")
+def _red_area(
+    frame: BgrImage,
+    quick_rows: int,
+    sample_px: int,
+    min_contrast_dn: float,
+    core_fraction: float,
+    isodata_iterations: int,
+    min_core_px: int,
+    edge_margin: float,
+    max_edge_margin: float,
+    noise_k: float,
+    fallback_contrast_dn: float,
+    threshold_step_dn: int,
+) -> float:
+    """The red area of a frame, px: the ramp of :func:`_thresholds` summed, over its span."""
+    t_lo, t_hi = _thresholds(
+        frame,
+        quick_rows,
+        sample_px,
+        min_contrast_dn,
+        core_fraction,
+        isodata_iterations,
+        min_core_px,
+        edge_margin,
+        max_edge_margin,
+        noise_k,
+        fallback_contrast_dn,
+        threshold_step_dn,
+    )
+    return _ramp_sum(frame.reshape(-1), t_lo, t_hi - t_lo) / (t_hi - t_lo)

@@ -138,9 +138,21 @@ def test_non_contiguous_frame_gives_the_same_area() -> None:
     assert det.red_area(flipped) == pytest.approx(det.red_area(img), abs=1e-6)
 
 
+def test_read_only_frame_gives_the_same_area() -> None:
+    # Camera drivers hand out read-only views of their buffers.
+    cover = rs.coverage((240, 320), [rs.star(150.3, 121.7, 90, 40)])
+    img = rs.frame(cover, rs.red_bgr(3), noise=4.0)
+    det = RedAreaDetector()
+    locked = img.copy()
+    locked.flags.writeable = False
+    assert det.red_area(locked) == det.red_area(img)
+    assert det.thresholds(locked) == det.thresholds(img)
+    assert det.levels(locked) == det.levels(img)
+
+
 @pytest.mark.parametrize("n", [7, 8, 9, 65, 111])
 def test_small_frames_half_red(n: int) -> None:
-    # Below 64 px the numpy path runs; above, the chunked OpenCV passes.
+    # Frames of fewer pixels than one 256-pixel block of the kernel, and more.
     img = rs.frame(np.zeros((n, n)), rs.red_bgr(0))
     img[:, : n // 2] = rs.red_bgr(0)
     assert RedAreaDetector().red_area(img) == pytest.approx(n * (n // 2), abs=1e-6)

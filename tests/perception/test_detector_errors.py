@@ -52,8 +52,6 @@ def test_check_uses_the_given_field_name() -> None:
         ({"isodata_iterations": 0}, "detector.isodata_iterations"),
         ({"fallback_contrast_dn": 10.0}, "detector.fallback_contrast_dn"),
         ({"threshold_step_dn": 0}, "detector.threshold_step_dn"),
-        ({"chunk_px": 0}, "detector.chunk_px"),
-        ({"cache_size": 1}, "detector.cache_size"),
     ],
 )
 def test_bad_settings_name_the_field(kwargs: dict[str, Any], field: str) -> None:
