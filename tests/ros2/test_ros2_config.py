@@ -64,6 +64,7 @@ def test_defaults_follow_the_design_topic_table_and_ur_conventions() -> None:
     assert cfg.base_frame == "base"
     assert cfg.qos.depth == 1
     assert cfg.qos.images == "reliable"
+    assert cfg.settled_frames is True and cfg.settle_timeout_s == 0.1
 
 
 def test_qos_names_are_those_of_the_qos_module() -> None:
@@ -114,6 +115,8 @@ def test_a_user_file_overrides_only_its_keys(tmp_path: Path) -> None:
         ({"schema_version": 2}, "ros2.schema_version", "1"),
         ({"clock": {"use_sim_time": "yes"}}, "ros2.clock.use_sim_time", "true or false"),
         ({"clock": 3}, "ros2.clock", "a mapping"),
+        ({"cameras": {"settled_frames": 1}}, "ros2.cameras.settled_frames", "true or false"),
+        ({"gripper": {"settle_tolerance_m": 0.0}}, "ros2.gripper.settle_tolerance_m", "(0"),
     ],
 )
 def test_a_bad_value_names_its_field(overrides: dict[str, object], field: str, detail: str) -> None:

@@ -564,3 +564,52 @@ def test_calibration_records_must_fit_the_finger_the_camera_and_the_detector(
             assert caught.value.field.endswith(fault)
             assert caught.value.field.startswith(str(tmp_path))
         backend.close()
+
+
+# -- frames for the loop -------------------------------------------------------------------
+
+
+def test_the_loop_gets_a_frame_only_once_it_shows_the_last_finger_step_done(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, config = make_backend({"cameras": {"settle_timeout_s": 0.3}})
+    robot = FakeRobot(peer, config, home_joints(config), FINGER_STATE)
+    frames = backend.settled
+    assert frames is not None and backend.loop_robot.cameras is frames
+    assert backend.robot.cameras is backend.cameras  # the tree's robot is not gated
+    pub = peer.node.create_publisher(
+        Image, config.topics.per_finger("image", Finger.LEFT), qos_profile("reliable")
+    )
+    assert wait_for(lambda: pub.get_subscription_count() > 0, 10.0)
+    assert wait_for(lambda: backend.gripper.state.get() is not None, 10.0)
+    image = np.zeros((4, 4, 3), dtype=np.uint8)
+
+    def send() -> int:
+        """Publish a frame stamped now; its seq once the backend has it."""
+        count = backend.cameras.stats(Finger.LEFT).accepted
+        pub.publish(image_to_msg(image, time.time(), "fingertip_left"))
+        assert wait_for(lambda: backend.cameras.stats(Finger.LEFT).accepted > count, 5.0)
+        return count + 1
+
+    first = send()
+    assert frames.latest(Finger.LEFT).seq == first  # type: ignore[union-attr]
+    backend.gripper.command_positions({Finger.LEFT: 0.009})
+    assert backend.gripper.settling(Finger.LEFT)[0] is None  # on its way
+    mid_move = send()
+    assert frames.latest(Finger.LEFT).seq == first  # type: ignore[union-attr]
+    assert backend.cameras.latest(Finger.LEFT).seq == mid_move  # type: ignore[union-attr]
+    assert frames.held_back >= 1
+    assert frames.latest(Finger.RIGHT) is None
+    with robot.lock:
+        robot.fingers[Finger.LEFT] = 0.009  # the finger gets there
+    assert wait_for(lambda: backend.gripper.settling(Finger.LEFT)[0] is not None, 5.0)
+    after = send()
+    assert frames.latest(Finger.LEFT).seq == after  # type: ignore[union-attr]
+
+    # A finger that does not get there: after the timeout the newest frame flows again.
+    backend.gripper.command_positions({Finger.LEFT: 0.008})
+    stuck = send()
+    assert frames.latest(Finger.LEFT).seq == after  # type: ignore[union-attr]
+    assert wait_for(lambda: frames.latest(Finger.LEFT).seq == stuck, 2.0)  # type: ignore[union-attr]
+    _, commanded_at = backend.gripper.settling(Finger.LEFT)
+    assert backend.clock.now() - commanded_at >= 0.3

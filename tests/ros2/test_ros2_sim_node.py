@@ -189,7 +189,12 @@ def test_killing_sim_node_mid_run_is_seen_within_half_a_second_and_stops_safely(
 
 def test_a_missing_camera_topic_is_named_after_the_start_up_timeout(tmp_path: Path) -> None:
     cfg = config_file(tmp_path, True, startup_timeout_s=3.0)
-    with sim_node(tmp_path, "--time-scale", SCALE, "--config", str(cfg), "--no-camera", "right"):
+    with (
+        sim_node(tmp_path, "--time-scale", SCALE, "--config", str(cfg), "--no-camera", "right"),
+        observer() as peer,
+    ):
+        # Time the start-up wait from a running sim-node, not from its imports.
+        assert wait_for(lambda: peer.node.count_publishers("/fingertip/left/image_raw") > 0, 60.0)
         started = time.monotonic()
         with pytest.raises(StaleDataError) as caught:
             ros2_runner(

@@ -11,6 +11,11 @@ A command outside a finger's travel is refused with
 command for one finger keeps the other at its last commanded position.
 :meth:`Ros2Gripper.hold` sends the measured positions: the fingers stay where
 they are and never open.
+
+It also tracks, per finger, the stamp of the first state that shows the finger
+at its last commanded position (within ``settle_tolerance_m``), so that
+:class:`~cavs_tasks.drivers.ros2.settled.SettledFrames` can tell frames taken
+before a step was done from those taken after.
 """
 
 from __future__ import annotations
@@ -23,9 +28,13 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from cavs_tasks.drivers.base import FINGERS, Finger, FingerLimits
+from cavs_tasks.drivers.base import FINGERS, Clock, Finger, FingerLimits
 from cavs_tasks.drivers.ros2.config import GripperJoints
-from cavs_tasks.drivers.ros2.conversions import finger_command_to_msg, joint_positions_from_msg
+from cavs_tasks.drivers.ros2.conversions import (
+    finger_command_to_msg,
+    joint_positions_from_msg,
+    time_from_msg,
+)
 from cavs_tasks.drivers.ros2.node import Latest, RosSession
 from cavs_tasks.errors import DriverError, SafetyLimitError, StaleDataError
 
@@ -37,7 +46,8 @@ class Ros2Gripper:
 
     Args:
         session: The node that publishes and subscribes.
-        joints: Finger joint names and travel.
+        clock: The run's clock (when each command was sent).
+        joints: Finger joint names, travel and settle tolerance.
         command_topic: The position controller's command topic.
         state_topic: The finger JointState topic.
         command_qos: QoS of the command publisher.
@@ -47,12 +57,14 @@ class Ros2Gripper:
     def __init__(
         self,
         session: RosSession,
+        clock: Clock,
         joints: GripperJoints,
         command_topic: str,
         state_topic: str,
         command_qos: QoSProfile,
         state_qos: QoSProfile,
     ) -> None:
+        self._clock = clock
         self._joints = joints
         limit = FingerLimits(joints.min_m, joints.max_m)
         self._limits = {f: limit for f in FINGERS}
@@ -62,6 +74,10 @@ class Ros2Gripper:
         self.bad_states = 0
         self._lock = threading.Lock()
         self._commanded: dict[Finger, float] | None = None
+        # Per finger: when its command last changed (clock, s), and the stamp of the first
+        # state at that command (None while it is on its way).
+        self._commanded_at: dict[Finger, float] = {f: -math.inf for f in FINGERS}
+        self._settled: dict[Finger, float | None] = {f: -math.inf for f in FINGERS}
         self._logger = session.logger
         self._pub = session.node.create_publisher(Float64MultiArray, command_topic, command_qos)
         session.node.create_subscription(
@@ -75,7 +91,27 @@ class Ros2Gripper:
         except DriverError:
             self.bad_states += 1
             return
-        self.state.put({f: positions[self._joints.joint_names[f]] for f in FINGERS})
+        state = {f: positions[self._joints.joint_names[f]] for f in FINGERS}
+        stamp = time_from_msg(msg.header.stamp)
+        tolerance = self._joints.settle_tolerance_m
+        with self._lock:
+            commanded = self._commanded
+            for f in FINGERS:
+                at = commanded is not None and abs(state[f] - commanded[f]) <= tolerance
+                if self._settled[f] is None and at:
+                    self._settled[f] = stamp
+        self.state.put(state)
+
+    def settling(self, finger: Finger) -> tuple[float | None, float]:
+        """Whether ``finger`` has reached its last command, and since when.
+
+        Returns:
+            The stamp of the first state at the last command (None while the
+            finger is on its way), and when that command was sent; s on the
+            clock. ``(-inf, -inf)`` before any command.
+        """
+        with self._lock:
+            return self._settled[finger], self._commanded_at[finger]
 
     @property
     def limits(self) -> Mapping[Finger, FingerLimits]:
@@ -138,6 +174,12 @@ class Ros2Gripper:
 
     def _send(self, positions: dict[Finger, float]) -> None:
         msg = finger_command_to_msg(positions)
+        now = self._clock.now()
         with self._lock:
+            previous = self._commanded
+            for f in FINGERS:
+                if previous is None or previous[f] != positions[f]:
+                    self._settled[f] = None
+                    self._commanded_at[f] = now
             self._commanded = positions
             self._pub.publish(msg)

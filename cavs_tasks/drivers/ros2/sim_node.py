@@ -387,11 +387,12 @@ class SimNode:
     def run(self, stop: threading.Event) -> None:
         """Step and publish, paced to the wall clock, until ``stop`` is set (or the duration)."""
         world, opts = self.world, self.options
-        self._stamp0 = 0.0 if self._sim_time else time.time()
         state_period = 1.0 / (opts.state_rate_hz or self.config.sim_node.state_rate_hz)
         last_seq = {f: -1 for f in FINGERS}
         next_state = 0.0
+        # Sim time t is stepped (and stamped) at wall time wall0 + t / scale.
         wall0 = time.monotonic()
+        self._stamp0 = 0.0 if self._sim_time else time.time()
         self._running.set()
         self.session.logger.info(
             f"sim-node running: time scale {opts.time_scale:g}, "
@@ -400,6 +401,9 @@ class SimNode:
         self._publish(0.0, last_seq, True)
         try:
             while not stop.is_set():
+                delay = wall0 + (world.clock.t + world.dt) / opts.time_scale - time.monotonic()
+                if delay > 0 and stop.wait(delay):
+                    break
                 while self._queue:
                     self._queue.popleft()()
                 world.step()
@@ -410,9 +414,6 @@ class SimNode:
                 self._publish(t, last_seq, due)
                 if opts.duration_s is not None and t >= opts.duration_s:
                     break
-                delay = wall0 + t / opts.time_scale - time.monotonic()
-                if delay > 0:
-                    stop.wait(delay)
         finally:
             self._running.clear()
             while self._queue:  # answer waiting service calls rather than leave them hanging
