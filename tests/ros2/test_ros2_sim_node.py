@@ -1,8 +1,10 @@
 """The whole ROS 2 path over real DDS, against ``sim-node`` running as another process.
 
 Each test has its own domain and its own sim-node, always ended by its fixture. Runs
-use sim-node's ``--time-scale 4`` (sim time on /clock) to keep the module short; the
-fault test also runs in real time on the system clock.
+use sim-node's ``--time-scale 2`` (sim time on /clock) to keep the module short; the
+fault test also runs in real time on the system clock. A faster scale shrinks every
+wall-time margin by the same factor (a frame is stale after 0.2 s of sim time: 50 ms
+of wall time at scale 4), which a loaded 2-core machine does not always keep.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from cavs_tasks.scene import load_scene
 
 pytestmark = [pytest.mark.ros2, pytest.mark.slow, pytest.mark.timeout(150)]
 
-SCALE = "4"
+SCALE = "2"
 """sim-node's time scale for these tests (sim seconds per wall second)."""
 
 
@@ -157,6 +159,7 @@ def test_killing_sim_node_mid_run_is_seen_within_half_a_second_and_stops_safely(
             result = runner.run()
             done.set()
             watcher.join()
+            assert "killed" in marks, f"the run ended before Lift: {result.reasons}"
             arm_status = backend.arm.status()
             measured_joints = backend.arm.joint_positions()
             measured_fingers = dict(backend.gripper.positions())
