@@ -113,6 +113,16 @@ def sim_node(tmp_path: Path, *args: str) -> Iterator[SimNodeProcess]:
         node.terminate()
 
 
+def clean_zombie_shared_memory() -> None:
+    """Remove the Fast DDS shared-memory files of dead processes (a SIGKILLed sim-node's).
+
+    ``fastdds shm clean`` (shipped with the Fast DDS wheel) leaves segments in use alone.
+    """
+    tool = Path(sys.executable).parent / "fastdds"
+    if tool.exists():
+        subprocess.run([str(tool), "shm", "clean"], capture_output=True, timeout=60, check=False)
+
+
 class Recorder:
     """Messages of one topic with their arrival time (monotonic), from a callback."""
 

@@ -22,7 +22,15 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from ros2_helpers import isolate_domain, observer, record, sim_node, wait_for, write_config
+from ros2_helpers import (
+    clean_zombie_shared_memory,
+    isolate_domain,
+    observer,
+    record,
+    sim_node,
+    wait_for,
+    write_config,
+)
 from std_msgs.msg import Float64, Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
 
@@ -167,6 +175,7 @@ def test_killing_sim_node_mid_run_is_seen_within_half_a_second_and_stops_safely(
             assert wait_for(lambda: bool(arm_sent.since(marks["killed"])), 5.0)
         finally:
             backend.close()
+            clean_zombie_shared_memory()
     latency = marks["fault"] - marks["killed"]
     clock = "sim" if sim_time else "system"
     print(f"\nstale frames seen {latency * 1000:.0f} ms after SIGKILL ({clock} time)")
