@@ -72,8 +72,11 @@ gray_images = hnp.arrays(
     np.uint8, st.tuples(st.integers(1, 12), st.integers(1, 12)), elements=st.integers(0, 255)
 )
 stamps = st.floats(0.0, 2.0e9, allow_nan=False)
-#: ROS strings are C strings: no NUL inside.
-frame_ids = st.text(st.characters(blacklist_characters="\x00"), max_size=12)
+#: ROS strings are UTF-8 C strings: no NUL inside, and no lone surrogates
+#: (they have no UTF-8 form).
+frame_ids = st.text(
+    st.characters(blacklist_characters="\x00", blacklist_categories=("Cs",)), max_size=12
+)
 
 
 def padded(msg: Image, extra: int, fill: int = 0xAB) -> Image:
