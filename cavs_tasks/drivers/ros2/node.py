@@ -33,7 +33,7 @@ from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from rosgraph_msgs.msg import Clock as ClockMsg  # type: ignore[import-untyped]
+from rosgraph_msgs.msg import Clock as ClockMsg
 
 from cavs_tasks.drivers.ros2.conversions import time_from_msg
 from cavs_tasks.drivers.ros2.profiles import fastdds_environment
