@@ -101,7 +101,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
         raise CavsError("run", "a TASK name or --tree FILE (exactly one)", None, show_got=False)
     progress = None if args.json or args.quiet else Progress()
     operator = StdinOperator() if args.manual else None
-    settings = RunSettings(max_time_s=args.max_time)
+    # On the robot frames arrive on their own schedule: look for them 8 times a
+    # camera period (at 30 Hz a frame then waits at most about 4 ms).
+    oversample = 1 if args.backend == "sim" else 8
+    settings = RunSettings(max_time_s=args.max_time, loop_oversample=oversample)
     if args.backend == "sim":
         from cavs_tasks.runtime.session import sim_runner
 

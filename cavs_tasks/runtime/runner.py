@@ -59,11 +59,18 @@ class RunSettings:
         max_time_s: Give up (safe stop, failure) after this much clock time, s.
         settle_s: Clock time to let pass after the tree ends, before the
             referee judges, s.
+        loop_oversample: How many times per camera period the friction loop
+            looks for a new frame. It acts only on new frames, so looking
+            more often costs little and shortens the wait between a frame's
+            arrival and its finger command to at most one look's period. On
+            the simulator frames come exactly on the loop's beat (1 is
+            enough); on the robot they come on their own schedule.
     """
 
     tree_rate_hz: float = 10.0
     max_time_s: float = 600.0
     settle_s: float = 0.5
+    loop_oversample: int = 1
 
 
 @dataclass
@@ -161,7 +168,7 @@ class Runner:
         clock = robot.clock
         wall0 = time.perf_counter()
         t0 = clock.now()
-        ctrl_period = 1.0 / robot.cameras.rate_hz
+        ctrl_period = 1.0 / (robot.cameras.rate_hz * self.settings.loop_oversample)
         tick_period = 1.0 / self.settings.tree_rate_hz
         next_ctrl, next_tick = t0, t0
         ticks, stopped = 0, ""
