@@ -5,7 +5,14 @@ from __future__ import annotations
 import importlib
 import sys
 
-BENCHMARKS = ("bench_model", "bench_red_area", "bench_tick", "bench_sim", "bench_dds_frames")
+BENCHMARKS = (
+    "bench_model",
+    "bench_red_area",
+    "bench_tick",
+    "bench_sim",
+    "bench_dds_frames",
+    "bench_ros2_loop",
+)
 
 
 def main() -> int:
