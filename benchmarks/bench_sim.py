@@ -52,10 +52,10 @@ def main() -> None:
     runs = [_sequence() for _ in range(3)]
     sim, wall, frames, ok = min(runs, key=lambda r: r[1])
     world = SimWorld(load_scene(), SimConfig())
-    renderer = world.cameras._renderers[Finger.LEFT]
-    frame = renderer.render(2.0)
+    cameras = world.cameras
+    frame = cameras.calibration_frame(Finger.LEFT, 2.0).image
     detector = RedAreaDetector()
-    t_render = _per_call(lambda: renderer.render(2.0))
+    t_render = _per_call(lambda: cameras.calibration_frame(Finger.LEFT, 2.0))
     t_detect = _per_call(lambda: detector.red_area(frame))
     t_copy = _per_call(frame.copy)
     per_sim_s = wall / sim

@@ -120,7 +120,7 @@ def test_perception_recovers_the_true_r_img_within_2_percent(nominal_run: Run) -
             d = row.d_mm[i]
             if d < 0.3:
                 continue
-            frame = cams._renderers[f].render(d)
+            frame = cams.calibration_frame(f, d).image
             measured = detector.red_area(frame) / refs[f]
             true = world.config.geometry.r_img(d)
             errors.append(abs(measured - true) / true)

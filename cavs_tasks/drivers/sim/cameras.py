@@ -56,9 +56,12 @@ class SimCameras:
         """The newest frame of ``finger``'s camera, or None before the first."""
         return self._latest[finger]
 
-    def calibration_frame(self, finger: Finger, d_sc_mm: float) -> Frame:
-        """A frame of ``finger``'s CAVS held at d_SC, as a calibration would capture it."""
-        return Frame(image=self._renderers[finger].render(d_sc_mm), stamp=0.0, seq=0)
+    def calibration_frame(self, finger: Finger, d_mm: float) -> Frame:
+        """A frame of ``finger``'s CAVS held at deformation ``d_mm`` (d_SC for a calibration).
+
+        It draws from the camera's own noise stream, like a captured frame.
+        """
+        return Frame(image=self._renderers[finger].render(d_mm), stamp=0.0, seq=0)
 
     def due(self, t: float) -> bool:
         """Whether a frame is due at sim time ``t``, s."""
