@@ -22,7 +22,7 @@ import numpy.typing as npt
 from cavs_tasks.drivers.base import Pose
 from cavs_tasks.errors import ConfigError, SafetyLimitError
 from cavs_tasks.route import Circle, taut_route
-from cavs_tasks.scene import MOTIONS, Scene
+from cavs_tasks.scene import DERIVED_POSES, MOTIONS, Scene
 
 __all__ = ["Planner", "top_down"]
 
@@ -143,7 +143,7 @@ class Planner:
         """
         sc = self.scene
         h = sc.heights
-        if target in ("pregrasp", "grasp", "lift"):
+        if target in DERIVED_POSES:
             s = sc.grip_point("grasp").s
             if target == "lift":
                 xy, u = self.route_point(s, "straight", sc.strains.slide)

@@ -134,7 +134,7 @@ class Scene:
 
     def pose_names(self) -> tuple[str, ...]:
         """Every pose name the planner resolves: derived ones and the file's own."""
-        return ("pregrasp", "grasp", "lift", *self.poses)
+        return (*DERIVED_POSES, *self.poses)
 
     def grip_point_names(self) -> tuple[str, ...]:
         """The names of the grip points on the tube."""
@@ -153,6 +153,8 @@ class Scene:
 
 
 MOTIONS = ("move", "slide", "wrap", "hook", "release", "retreat")
+#: Poses the planner derives from the "grasp" grip point (above it, at it, pulled taut).
+DERIVED_POSES = ("pregrasp", "grasp", "lift")
 ROUTES = ("straight", "wrapped")
 
 

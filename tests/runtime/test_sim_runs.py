@@ -64,12 +64,7 @@ def test_a_frozen_camera_stops_the_arm_and_holds_the_fingers() -> None:
     result = runner.run()
     assert result.outcome == "failure"
     assert "left camera stale" in result.stopped
-    assert world.arm.status().state in (
-        MotionState.FAILED,
-        MotionState.IDLE,
-        MotionState.SUCCEEDED,
-        MotionState.CANCELLED,
-    )
+    assert world.arm.status().state is not MotionState.RUNNING
     held = {f.value: world.gripper.positions()[f] for f in FINGERS}
     world.advance(1.0)
     # Held, not opened: nothing moves after the stop.

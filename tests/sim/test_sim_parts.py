@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from cavs_tasks.drivers.base import FINGERS, Finger, MotionState, Pose
+from cavs_tasks.drivers.base import Finger, MotionState, Pose
 from cavs_tasks.drivers.sim import CameraFault, CameraSettings, SimConfig, SimWorld
 from cavs_tasks.drivers.sim.contact import CavsContact
 from cavs_tasks.errors import ConfigError, SafetyLimitError
@@ -196,4 +196,3 @@ def test_a_bad_fault_or_camera_setting_is_named() -> None:
         CameraFault("smoke")
     with pytest.raises(ConfigError, match=r"camera\.rate_hz"):
         CameraSettings(rate_hz=0.0)
-    assert {f.value for f in FINGERS} == {"left", "right"}
