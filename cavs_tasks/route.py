@@ -20,6 +20,8 @@ import numpy.typing as npt
 __all__ = ["Circle", "Route", "tangent_angle", "taut_route", "wrap_onset"]
 
 Vec = npt.NDArray[np.float64]
+#: A point in the plate's plane, m: an array, or a tuple where the simulator steps.
+Point = Vec | tuple[float, float]
 
 
 @dataclass(frozen=True)
@@ -55,7 +57,7 @@ class Route:
     end_direction: tuple[float, float]
 
 
-def tangent_angle(point: Vec, circle: Circle, sigma: int, leaving: bool) -> float:
+def tangent_angle(point: Point, circle: Circle, sigma: int, leaving: bool) -> float:
     """Polar angle (rad) of the tangent point from ``point`` to the circle.
 
     Args:
@@ -75,7 +77,7 @@ def tangent_angle(point: Vec, circle: Circle, sigma: int, leaving: bool) -> floa
     return alpha + sign * sigma * offset
 
 
-def wrap_onset(anchor: Vec, end: Vec, circle: Circle) -> int:
+def wrap_onset(anchor: Point, end: Point, circle: Circle) -> int:
     """Winding the straight string anchor-end would take if it crossed the circle.
 
     Returns:
@@ -95,7 +97,7 @@ def wrap_onset(anchor: Vec, end: Vec, circle: Circle) -> int:
     return 1 if sx * oy - sy * ox > 0 else -1
 
 
-def _arc(anchor: Vec, end: Vec, circle: Circle, sigma: int, theta_prev: float) -> float:
+def _arc(anchor: Point, end: Point, circle: Circle, sigma: int, theta_prev: float) -> float:
     """Contact arc for winding sigma, unwrapped to be nearest ``theta_prev``, rad."""
     phi_a = tangent_angle(anchor, circle, sigma, leaving=False)
     phi_e = tangent_angle(end, circle, sigma, leaving=True)
@@ -104,7 +106,7 @@ def _arc(anchor: Vec, end: Vec, circle: Circle, sigma: int, theta_prev: float) -
 
 
 def taut_route(
-    anchor: Vec, end: Vec, circle: Circle, sigma: int = 0, theta_prev: float = 0.0
+    anchor: Point, end: Point, circle: Circle, sigma: int = 0, theta_prev: float = 0.0
 ) -> Route:
     """The taut route from ``anchor`` to ``end``, given the winding history.
 
@@ -134,7 +136,7 @@ def taut_route(
                 float(end[0]) - cx - r * math.cos(phi_e), float(end[1]) - cy - r * math.sin(phi_e)
             )
             return Route(t_a + r * theta + t_e, theta, sigma, t_a + r * theta / 2, direction)
-    sx, sy = float(end[0] - anchor[0]), float(end[1] - anchor[1])
+    sx, sy = float(end[0]) - float(anchor[0]), float(end[1]) - float(anchor[1])
     length = math.hypot(sx, sy)
     return Route(length, 0.0, 0, length, _unit(sx, sy))
 

@@ -39,6 +39,8 @@ def check_r_img(value: float, name: str = "r_img") -> float:
     Raises:
         ModelInputError: If the value is not a real number, is NaN, negative or above 1.5.
     """
+    if type(value) is float and 0.0 <= value <= R_MAX:
+        return value  # the common case, checked without the ABC test below
     if isinstance(value, bool) or not isinstance(value, Real):
         raise ModelInputError(name, "a real number (a fraction, 0.40 not 40)", value)
     if not 0.0 <= value <= R_MAX or math.isnan(value):

@@ -243,7 +243,9 @@ class FrictionModeControl:
             requested_mm=requested,
             position_mm=position,
             saturated=saturated,
-            converged=self.converged(finger),
+            converged=(
+                state.r_target is not None and state.frames_in_band >= self._convergence.frames
+            ),
             frames_in_band=state.frames_in_band,
             r_img=r,
             r_target=state.r_target,

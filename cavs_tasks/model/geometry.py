@@ -28,6 +28,7 @@ form puts it near 1.44 mm. ``Eq9Form.PRINTED`` keeps the printed equation.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -259,7 +260,7 @@ class CavsGeometry:
             _check_range(d_mm, "d_mm", 0.0, self.d_max_mm, "mm")
             return np.asarray(np.interp(d_mm, t.d, t.r), dtype=np.float64)
         _check_scalar(d_mm, "d_mm", 0.0, self.d_max_mm, "mm")
-        return float(np.interp(d_mm, t.d, t.r))
+        return _lerp(t.d_list, t.r_list, float(d_mm))
 
     @overload
     def deformation(self, r: float) -> float: ...
@@ -283,7 +284,7 @@ class CavsGeometry:
             _check_range(r, "r", 0.0, hi, "")
             return np.asarray(np.interp(r, t.r, t.d), dtype=np.float64)
         _check_scalar(r, "r", 0.0, hi, "")
-        return float(np.interp(r, t.r, t.d))
+        return _lerp(t.r_list, t.d_list, float(r))
 
     def w_img(self, d_mm: float, focal_px: float) -> float:
         """Width of the red face on the image plane, eq. (10), px.
@@ -333,14 +334,38 @@ class CavsGeometry:
 
 @dataclass(frozen=True)
 class _Table:
-    """Dense samples of the physical branch, ordered from rest outward."""
+    """Dense samples of the physical branch, ordered from rest outward.
+
+    The lists repeat d and r for scalar lookups (bisect on a list is several
+    times cheaper than numpy's interp on one number; controllers and the
+    simulator call these every frame).
+    """
 
     phi: FloatArray
     d: FloatArray
     r: FloatArray
+    d_list: list[float] = field(init=False)
+    r_list: list[float] = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "d_list", self.d.tolist())
+        object.__setattr__(self, "r_list", self.r.tolist())
+
+
+def _lerp(xs: list[float], ys: list[float], x: float) -> float:
+    """``np.interp(x, xs, ys)`` for one number: increasing ``xs``, clamped at the ends."""
+    j = bisect.bisect_right(xs, x)
+    if j <= 0:
+        return ys[0]
+    if j >= len(xs):
+        return ys[-1]
+    x0, x1 = xs[j - 1], xs[j]
+    return ys[j - 1] + (x - x0) * (ys[j] - ys[j - 1]) / (x1 - x0)
 
 
 def _check_scalar(value: float, name: str, lo: float, hi: float, unit: str) -> None:
+    if type(value) is float and lo <= value <= hi:
+        return
     if not isinstance(value, (int, float, np.floating, np.integer)) or isinstance(value, bool):
         raise ModelInputError(name, "a real number", value)
     if not (lo <= value <= hi):  # NaN fails this test too

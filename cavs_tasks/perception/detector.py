@@ -52,14 +52,13 @@ keep the pass count low. The tests and the benchmark measure the bias.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, NamedTuple, TypeVar, cast
+from typing import NamedTuple
 
-import numba
 import numpy as np
 import numpy.typing as npt
 
+from cavs_tasks.compiled import kernel
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.perception.image import BgrImage, check_bgr_image
 
@@ -245,14 +244,6 @@ class RedAreaDetector:
 # The compiled kernels. Frames are C-contiguous H x W x 3 arrays, read-only
 # ones (camera buffers) included; the kernels read their bytes flat.
 
-_F = TypeVar("_F", bound=Callable[..., Any])
-
-
-def _kernel(signature: str) -> Callable[[_F], _F]:
-    """``numba.njit`` compiled now for ``signature``, cached on disk, releasing the GIL."""
-    return cast(Callable[[_F], _F], numba.njit(signature, cache=True, nogil=True))
-
-
 # Signatures in numba's type names.
 _FRAME = "Array(uint8, 3, 'C', readonly=True)"
 _PIXELS = "Array(uint8, 1, 'C', readonly=True)"
@@ -267,7 +258,7 @@ _RAMP = "UniTuple(int64, 2)"  # (t_lo, t_hi)
 _BLOCK_PX = 4096
 
 
-@_kernel(f"int64[::1]({_FRAME}, int64)")
+@kernel(f"int64[::1]({_FRAME}, int64)")
 def _histogram(frame: BgrImage, rows: int) -> npt.NDArray[np.int64]:
     """Counts of x = R - G over -255..255 (index x + 255) on ``rows`` evenly spaced rows.
 
@@ -283,7 +274,7 @@ def _histogram(frame: BgrImage, rows: int) -> npt.NDArray[np.int64]:
     return hist
 
 
-@_kernel(f"{_LEVELS}(int64[::1], float64, float64, int64, int64)")
+@kernel(f"{_LEVELS}(int64[::1], float64, float64, int64, int64)")
 def _split(
     hist: npt.NDArray[np.int64],
     min_contrast_dn: float,
@@ -329,7 +320,7 @@ def _split(
     return mean, red, math.sqrt(var)
 
 
-@_kernel(f"{_LEVELS}({_FRAME}, {_LEVEL_ARGS})")
+@kernel(f"{_LEVELS}({_FRAME}, {_LEVEL_ARGS})")
 def _levels(
     frame: BgrImage,
     quick_rows: int,
@@ -351,7 +342,7 @@ def _levels(
     return _split(hist, min_contrast_dn, core_fraction, isodata_iterations, min_core_px)
 
 
-@_kernel(f"{_RAMP}({_LEVELS}, {_RAMP_ARGS})")
+@kernel(f"{_RAMP}({_LEVELS}, {_RAMP_ARGS})")
 def _ramp(
     levels: tuple[float, float, float],
     edge_margin: float,
@@ -370,7 +361,7 @@ def _ramp(
     return t_lo, t_hi
 
 
-@_kernel(f"{_RAMP}({_FRAME}, {_LEVEL_ARGS}, {_RAMP_ARGS})")
+@kernel(f"{_RAMP}({_FRAME}, {_LEVEL_ARGS}, {_RAMP_ARGS})")
 def _thresholds(
     frame: BgrImage,
     quick_rows: int,
@@ -400,7 +391,7 @@ def _thresholds(
     )
 
 
-@_kernel(f"int64({_PIXELS}, int64, int64)")
+@kernel(f"int64({_PIXELS}, int64, int64)")
 def _ramp_sum(pixels: npt.NDArray[np.uint8], t_lo: int, span: int) -> int:
     """Sum over pixels of clip(R - G - t_lo, 0, span), for 1 <= t_lo, span and t_lo + span <= 255.
 
@@ -426,7 +417,7 @@ def _ramp_sum(pixels: npt.NDArray[np.uint8], t_lo: int, span: int) -> int:
     return total
 
 
-@_kernel(f"float64({_FRAME}, {_LEVEL_ARGS}, {_RAMP_ARGS})")
+@kernel(f"float64({_FRAME}, {_LEVEL_ARGS}, {_RAMP_ARGS})")
 def _red_area(
     frame: BgrImage,
     quick_rows: int,

@@ -26,13 +26,15 @@ pixel u covers [u, u + 1) and is blended in proportion to the covered part,
 so :meth:`FingertipRenderer.true_red_area` is the exact area in px.
 
 Speed (the simulator renders two frames per 30 Hz tick): the background and
-the fully red image are prepared once per renderer (illumination included),
-a frame copies the background, pastes the red columns by slicing, blends the
-few edge columns, and adds noise taken at a random offset from a bank of
-Gaussian noise drawn once, with two saturating OpenCV operations (exact
-clipping to [0, 255]). Consecutive frames therefore share noise values at
-shifted positions; each pixel's noise is still N(0, sigma) (rounded to
-integer DN).
+the fully red image are prepared once per renderer (illumination included).
+A frame is painted by one compiled kernel: a copy of the background, the red
+columns copied over it row by row, the few edge columns blended, and noise
+added in one saturating pass from a random offset into a bank of Gaussian
+noise drawn once (one byte a sample, so noise is clipped at +-127 DN and
+sigma is limited to 32 DN). Consecutive frames therefore share noise values
+at shifted positions; each pixel's noise is still N(0, sigma) (rounded to
+integer DN). About 25 us a 320 x 240 frame, 4-5 frame copies
+(``benchmarks/bench_sim.py``).
 """
 
 from __future__ import annotations
@@ -41,10 +43,10 @@ import math
 from dataclasses import dataclass
 from enum import StrEnum
 
-import cv2
 import numpy as np
 import numpy.typing as npt
 
+from cavs_tasks.compiled import kernel
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.model.geometry import CavsGeometry
 from cavs_tasks.perception.image import BgrImage
@@ -58,6 +60,9 @@ FloatArray = npt.NDArray[np.float64]
 #: at d_SC (f w_x / p_Dy = 0.696 f per face) and 80 % at d_max = 5 mm, so
 #: they fill a good part of the image without leaving it.
 FOCAL_PER_WIDTH = 0.36
+#: Largest sensor noise sigma, DN. Noise is stored in a byte and clipped at
+#: +-127 DN, 4 sigma at this limit (a fraction 6e-5 of samples clipped).
+MAX_NOISE_DN = 32.0
 
 
 class Projection(StrEnum):
@@ -96,7 +101,7 @@ class RenderConfig:
         red_bgr: The red paint on the silicone faces (Fig. 5).
         highlight_bgr: Peak colour of a specular highlight (near white).
         noise_sigma_dn: Standard deviation of additive Gaussian sensor noise,
-            DN. 4 DN is typical of a small CMOS camera in moderate light.
+            DN, in [0, 32]. 4 DN is typical of a small CMOS camera in moderate light.
         gain: Global illumination gain multiplying every colour.
         gradient: Relative change of the gain across the width and across the
             height: the gain at normalised position (s, t) in [0, 1]^2 is
@@ -105,7 +110,10 @@ class RenderConfig:
             over the image (so on the red faces and off them).
         highlight_sigma_px: Gaussian radius of a highlight, px.
         highlight_peak: Blend weight of the highlight colour at its centre.
-        noise_bank_frames: Frames' worth of noise drawn once per renderer.
+        noise_bank_frames: Frames' worth of noise drawn once per renderer
+            (plus one). Default 1: the two simulated cameras' banks (0.5 MB
+            each) then stay in a 2 MB L2 cache; with 4, bench_sim ran about
+            20 % slower.
         seed: Seed of the renderer's numpy Generator.
 
     Raises:
@@ -128,7 +136,7 @@ class RenderConfig:
     highlights: int = 0
     highlight_sigma_px: float = 1.2
     highlight_peak: float = 0.9
-    noise_bank_frames: int = 4
+    noise_bank_frames: int = 1
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -160,10 +168,10 @@ class RenderConfig:
         for name, value in positive.items():
             if not (math.isfinite(value) and value > 0):
                 raise ConfigError(f"render.{name}", "a positive finite number", value)
-        if not (math.isfinite(self.noise_sigma_dn) and 0 <= self.noise_sigma_dn <= 64):
-            raise ConfigError(
-                "render.noise_sigma_dn", "a number in [0, 64] DN", self.noise_sigma_dn
-            )
+        sigma = self.noise_sigma_dn
+        if not (math.isfinite(sigma) and 0 <= sigma <= MAX_NOISE_DN):
+            expected = f"a number in [0, {MAX_NOISE_DN:g}] DN"
+            raise ConfigError("render.noise_sigma_dn", expected, sigma)
         if not all(math.isfinite(g) and abs(g) < 2 for g in self.gradient):
             raise ConfigError("render.gradient", "two numbers in (-2, 2)", self.gradient)
         if not 0 <= self.highlights <= 1000:
@@ -219,10 +227,7 @@ class FingertipRenderer:
         self._red_f = self._lit(cfg.red_bgr)
         self._bg = _to_u8(self._bg_f)
         self._red = _to_u8(self._red_f)
-        # Column-major copies for blending edge columns: (W, H, 3), in [0, 255].
-        self._bg_cols = np.ascontiguousarray(self._bg.transpose(1, 0, 2), dtype=np.float32)
-        red_cols = np.ascontiguousarray(self._red.transpose(1, 0, 2), dtype=np.float32)
-        self._diff_cols = red_cols - self._bg_cols
+        self._shape = (h, w, 3)
         self._hl = np.asarray(cfg.highlight_bgr, dtype=np.float64)
         k = math.ceil(3 * cfg.highlight_sigma_px)
         r2 = np.arange(-k, k + 1, dtype=np.float64) ** 2
@@ -239,17 +244,14 @@ class FingertipRenderer:
         out: FloatArray = self._gain * np.asarray(bgr, dtype=np.float64)
         return out
 
-    def _noise_bank(self) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint8]] | None:
-        """Positive and negative parts of a bank of rounded Gaussian noise, DN."""
+    def _noise_bank(self) -> npt.NDArray[np.uint8]:
+        """Rounded Gaussian noise, DN, clipped to +-127, stored + 128 (empty without noise)."""
         cfg = self.config
         if cfg.noise_sigma_dn == 0:
-            return None
+            return _NO_NOISE
         n = cfg.height_px * cfg.width_px * 3 * (cfg.noise_bank_frames + 1)
-        noise = np.rint(self._rng.normal(0.0, cfg.noise_sigma_dn, n))
-        noise = np.clip(noise, -255, 255)
-        pos = np.maximum(noise, 0).astype(np.uint8)
-        neg = np.maximum(-noise, 0).astype(np.uint8)
-        return pos, neg
+        noise = np.clip(np.rint(self._rng.normal(0.0, cfg.noise_sigma_dn, n)), -127, 127)
+        return (noise + NOISE_BIAS).astype(np.uint8)
 
     # -- geometry -----------------------------------------------------------
 
@@ -341,45 +343,26 @@ class FingertipRenderer:
         Raises:
             ModelInputError: If d_mm is outside the modelled range.
         """
+        noise = self._noise
+        size = self._bg.size
+        offset = 0 if noise.size == 0 else int(self._rng.integers(0, noise.size - size + 1))
         half_height = self.config.face_half_height_mm
         if self.config.projection is Projection.PINHOLE and half_height is not None:
             cover = self._pinhole_cover(d_mm, half_height)[:, :, None]
             frame = _to_u8(self._bg_f + cover * (self._red_f - self._bg_f))
-        else:
-            frame = self._bg.copy()
-            self._paste_bands(frame, d_mm)
-        self._add_highlights(frame)
-        if self._noise is not None:
-            pos, neg = self._noise
-            n = frame.size
-            k = int(self._rng.integers(0, pos.size - n + 1))
-            shape = frame.shape
-            cv2.add(frame, pos[k : k + n].reshape(shape), dst=frame)
-            cv2.subtract(frame, neg[k : k + n].reshape(shape), dst=frame)
-        return frame
-
-    def _paste_bands(self, frame: BgrImage, d_mm: float) -> None:
-        """Paint the red columns into ``frame`` in place, blending the edge columns."""
+            self._add_highlights(frame)
+            _add_noise(frame, noise, offset)
+            return frame
+        frame = np.empty_like(self._bg)
+        (lo0, hi0), (lo1, hi1) = self.face_columns(d_mm)
         r0, r1 = self._rows
-        w = self.config.width_px
-        edges: list[int] = []
-        covers: list[float] = []
-        for lo, hi in _merge(self.face_columns(d_mm)):
-            lo, hi = max(lo, 0.0), min(hi, float(w))
-            if hi <= lo:
-                continue
-            first, last = math.ceil(lo), math.floor(hi)
-            if first < last:
-                frame[r0:r1, first:last] = self._red[r0:r1, first:last]
-            for u in sorted({math.floor(lo), last}):
-                cover = min(hi, u + 1.0) - max(lo, float(u))
-                if u < w and not first <= u < last and cover > 0:
-                    edges.append(u)
-                    covers.append(cover)
-        if edges:
-            c = np.asarray(covers, np.float32)[:, None, None]
-            cols = self._bg_cols[edges, r0:r1] + c * self._diff_cols[edges, r0:r1]
-            frame[r0:r1, edges] = (cols + 0.5).astype(np.uint8).transpose(1, 0, 2)
+        if self.config.highlights == 0:
+            _compose(frame, self._bg, self._red, r0, r1, lo0, hi0, lo1, hi1, noise, offset)
+        else:
+            _compose(frame, self._bg, self._red, r0, r1, lo0, hi0, lo1, hi1, _NO_NOISE, 0)
+            self._add_highlights(frame)
+            _add_noise(frame, noise, offset)
+        return frame
 
     def _add_highlights(self, frame: BgrImage) -> None:
         """Blend small Gaussian specular highlights into ``frame`` in place.
@@ -417,3 +400,113 @@ def _to_u8(values: FloatArray) -> BgrImage:
     """Round and clip DN values to uint8."""
     out: BgrImage = np.clip(np.rint(values), 0, 255).astype(np.uint8)
     return out
+
+
+# -- compiled frame kernels ----------------------------------------------------------
+
+_IMAGE = "Array(uint8, 3, 'C', readonly=True)"
+_OUT = "uint8[:, :, ::1]"
+_BANK = "Array(uint8, 1, 'C', readonly=True)"
+_NO_NOISE: npt.NDArray[np.uint8] = np.zeros(0, np.uint8)
+#: The zero of the noise bank's bytes: a byte m holds the noise m - 128 DN.
+NOISE_BIAS = 128
+
+
+@kernel("float64(float64, float64, int64)")
+def _overlap(lo: float, hi: float, u: int) -> float:
+    """Length of [lo, hi) inside the pixel column [u, u + 1), px."""
+    return max(0.0, min(hi, u + 1.0) - max(lo, float(u)))
+
+
+@kernel("void(uint8[::1], Array(uint8, 1, 'C', readonly=True))")
+def _copy(out: npt.NDArray[np.uint8], src: npt.NDArray[np.uint8]) -> None:
+    """out[:] = src[:] for equal sizes, as a loop LLVM vectorises (numba's slice copy is slower)."""
+    for i in range(out.size):
+        out[i] = src[i]
+
+
+@kernel(f"void({_OUT}, {_BANK}, int64)")
+def _add_noise(frame: BgrImage, noise: npt.NDArray[np.uint8], offset: int) -> None:
+    """Add the biased noise bank from ``offset`` to the frame, saturating (no-op if empty).
+
+    A bank byte m holds the noise m - 128: the frame byte x becomes
+    sat(sat(x + p) - q) with p = sat(m - 128) and q = sat(128 - m), only one
+    of which is non-zero, i.e. x + m - 128 clipped to [0, 255]. In uint8
+    operations (sat(x + p) = min(x, 255 - p) + p, sat(y - q) = max(y, q) - q)
+    LLVM vectorises it; a widened signed sum measured 4x slower and a
+    separate positive and negative bank 1.4x slower (twice the bytes read).
+    """
+    if noise.size == 0:
+        return
+    out = frame.reshape(-1)
+    bank = noise[offset : offset + out.size]
+    bias = np.uint8(NOISE_BIAS)
+    for i in range(out.size):
+        m = bank[i]
+        p = np.uint8(max(m, bias) - bias)
+        q = np.uint8(bias - min(m, bias))
+        y = np.uint8(min(out[i], np.uint8(255 - p)) + p)
+        out[i] = np.uint8(max(y, q) - q)
+
+
+@kernel(
+    f"void({_OUT}, {_IMAGE}, {_IMAGE}, int64, int64, "
+    f"float64, float64, float64, float64, {_BANK}, int64)"
+)
+def _compose(
+    frame: BgrImage,
+    bg: BgrImage,
+    red: BgrImage,
+    r0: int,
+    r1: int,
+    lo0: float,
+    hi0: float,
+    lo1: float,
+    hi1: float,
+    noise: npt.NDArray[np.uint8],
+    offset: int,
+) -> None:
+    """Paint a paper-projection frame: the union of two red column extents over rows r0..r1.
+
+    A column's red fraction is its covered length (the union's, so
+    overlapping faces are not counted twice); fully covered columns copy the
+    red image, partly covered ones blend it with the background and round.
+    The frame is first the whole background in one copy, then each row's red
+    runs are copied over it, then the noise is added in one pass. Loops run
+    over slices from index 0 so LLVM can vectorise them; painting row by
+    row from the runs instead measured 2.5x slower (per-call overhead).
+    """
+    w = frame.shape[1]
+    lo_x, hi_x = max(lo0, lo1), min(hi0, hi1)
+    cover = np.empty(w)
+    for u in range(w):
+        c = _overlap(lo0, hi0, u) + _overlap(lo1, hi1, u)
+        if hi_x > lo_x:
+            c -= _overlap(lo_x, hi_x, u)
+        cover[u] = c
+    # Runs of columns [starts[k], starts[k + 1]): all background, all red, or one blended.
+    starts = np.empty(w + 1, np.int64)
+    n = 0
+    for u in range(w):
+        c = cover[u]
+        partial = 0.0 < c < 1.0
+        if u == 0 or partial or (0.0 < cover[u - 1] < 1.0) or (c >= 1.0) != (cover[u - 1] >= 1.0):
+            starts[n] = u
+            n += 1
+    starts[n] = w
+    out, b, r = frame.reshape(-1), bg.reshape(-1), red.reshape(-1)
+    _copy(out, b)
+    row = 3 * w
+    for v in range(r0, r1):
+        s = v * row
+        for k in range(n):
+            c = cover[starts[k]]
+            if c <= 0.0:
+                continue
+            i0, i1 = s + 3 * starts[k], s + 3 * starts[k + 1]
+            if c >= 1.0:
+                _copy(out[i0:i1], r[i0:i1])
+            else:
+                for i in range(i0, i1):
+                    out[i] = np.uint8(b[i] + c * (np.float64(r[i]) - b[i]) + 0.5)
+    _add_noise(frame, noise, offset)

@@ -165,3 +165,61 @@ def test_bad_render_settings_name_the_field(kwargs: dict[str, Any], field: str) 
 def test_gradient_that_turns_the_light_off_is_rejected() -> None:
     with pytest.raises(ConfigError, match=r"render\.gradient"):
         FingertipRenderer(RenderConfig(gradient=(1.99, 1.99)))
+
+
+def _reference_frame(r: FingertipRenderer, d: float) -> np.ndarray:
+    """A paper-projection frame without noise in plain numpy: cover x (red - bg) over the band."""
+    cfg = r.config
+    edges = np.arange(cfg.width_px + 1, dtype=np.float64)
+    cover = np.zeros(cfg.width_px)
+    for lo, hi in r.face_columns(d):
+        cover += np.clip(np.minimum(hi, edges[1:]) - np.maximum(lo, edges[:-1]), 0.0, 1.0)
+    # Faces that overlap are counted once: the union, not the sum.
+    (a0, a1), (b0, b1) = r.face_columns(d)
+    lo_x, hi_x = max(a0, b0), min(a1, b1)
+    if hi_x > lo_x:
+        cover -= np.clip(np.minimum(hi_x, edges[1:]) - np.maximum(lo_x, edges[:-1]), 0.0, 1.0)
+    rows = np.zeros(cfg.height_px)
+    r0, r1 = round(cfg.band_rows[0] * cfg.height_px), round(cfg.band_rows[1] * cfg.height_px)
+    rows[r0:r1] = 1.0
+    bg = np.clip(np.rint(r._bg_f), 0, 255)
+    red = np.clip(np.rint(r._red_f), 0, 255)
+    mix = rows[:, None, None] * cover[None, :, None]
+    out: np.ndarray = np.floor(bg + mix * (red - bg) + 0.5).astype(np.uint8)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("overrides", "geometry"),
+    [
+        ({}, CavsGeometry()),
+        ({"band_rows": (0.2, 0.7), "gradient": (0.3, -0.2)}, CavsGeometry()),
+        ({"width_px": 97, "height_px": 31}, CavsGeometry()),
+        # Faces overlapping (p_Cx0 = 0.2 mm) and apart (p_Cx0 = -0.6 mm): the union is painted.
+        ({}, CavsGeometry(p_ax_mm=-4.8)),
+        ({}, CavsGeometry(p_ax_mm=-5.6)),
+    ],
+)
+def test_compiled_frame_equals_a_numpy_reference(
+    overrides: dict[str, Any], geometry: CavsGeometry
+) -> None:
+    r = FingertipRenderer(RenderConfig(noise_sigma_dn=0.0, **overrides), geometry)
+    for d in (0.0, 0.37, 1.41, 2.93, 4.6):
+        assert np.array_equal(r.render(d), _reference_frame(r, d)), d
+
+
+def test_noise_is_added_with_saturation_and_its_sigma() -> None:
+    sigma = 20.0
+    clean = FingertipRenderer(RenderConfig(noise_sigma_dn=0.0)).render(2.0)
+    noisy = FingertipRenderer(RenderConfig(noise_sigma_dn=sigma)).render(2.0)
+    diff = noisy.astype(int) - clean
+    # Channels far from 0 and 255 (bg 115..150, red 40..185) see the noise unclipped.
+    assert diff.mean() == pytest.approx(0.0, abs=0.2)
+    assert diff.std() == pytest.approx(sigma, rel=0.02)
+    # Red at gain 1.7 is 314 DN, 255 in the clean frame: noise must saturate there, not wrap.
+    lit = FingertipRenderer(RenderConfig(noise_sigma_dn=0.0, gain=1.7)).render(2.0)
+    bright = FingertipRenderer(RenderConfig(noise_sigma_dn=sigma, gain=1.7)).render(2.0)
+    top = lit == 255
+    assert top.sum() > 10_000
+    assert bright[top].min() >= 255 - 6 * sigma
+    assert (bright[top] == 255).mean() == pytest.approx(0.5, abs=0.02)

@@ -113,7 +113,7 @@ def test_the_arm_tracks_waypoints_within_its_speed_limit() -> None:
     positions = []
     while world.arm.status().state is MotionState.RUNNING:
         world.step()
-        positions.append(world.arm.position.copy())
+        positions.append(world.arm.position)
     assert world.arm.status().state is MotionState.SUCCEEDED
     steps = np.linalg.norm(np.diff(np.array(positions), axis=0), axis=1)
     assert steps.max() <= 0.05 * world.dt + 1e-9

@@ -121,11 +121,7 @@ class TimedPath:
     def _between(self, i: int, u: float) -> Pose:
         a, b = self.poses[i], self.poses[i + 1]
         p = a.xyz + (b.xyz - a.xyz) * u
-        q = slerp(np.asarray(a.orientation), np.asarray(b.orientation), u)
-        return Pose(
-            (float(p[0]), float(p[1]), float(p[2])),
-            (float(q[0]), float(q[1]), float(q[2]), float(q[3])),
-        )
+        return Pose((float(p[0]), float(p[1]), float(p[2])), slerp(a.orientation, b.orientation, u))
 
     def points(self, spacing_m: float, spacing_rad: float) -> list[tuple[Pose, float]]:
         """The path after its start, cut into poses at most this far apart, with their times."""

@@ -5,6 +5,10 @@ The simulator needs no inverse kinematics (the ROS 2 backend does, in
 through the waypoints with a trapezoidal speed profile, and the tool's
 orientation turns with the progress along each segment (slerp), or at the
 angular-speed limit where a segment is a pure rotation.
+
+Positions and quaternions are plain float tuples: the arm steps once per
+physics step, and tuple arithmetic on three or four numbers costs a fraction
+of numpy's per-call overhead.
 """
 
 from __future__ import annotations
@@ -13,16 +17,14 @@ import itertools
 import math
 from collections.abc import Callable, Sequence
 
-import numpy as np
-import numpy.typing as npt
-
 from cavs_tasks.drivers.base import MotionState, MotionStatus, Pose, Workspace
 from cavs_tasks.drivers.sim.config import ArmLimits
 from cavs_tasks.errors import SafetyLimitError
 
 __all__ = ["SimArm", "slerp"]
 
-Quat = npt.NDArray[np.float64]
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
 
 #: Distance under which the TCP counts as at its waypoint, m.
 ARRIVAL_TOLERANCE_M = 1e-6
@@ -30,18 +32,23 @@ ARRIVAL_TOLERANCE_M = 1e-6
 
 def slerp(q0: Quat, q1: Quat, t: float) -> Quat:
     """Spherical interpolation between unit quaternions (x, y, z, w), shortest path."""
-    dot = float(q0 @ q1)
+    dot = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3]
     if dot < 0.0:
-        q1, dot = -q1, -dot
+        q1, dot = (-q1[0], -q1[1], -q1[2], -q1[3]), -dot
     if dot > 0.9995:
-        q = q0 + t * (q1 - q0)
-        return q / np.linalg.norm(q)
+        x, y, z, w = (a + t * (b - a) for a, b in zip(q0, q1, strict=True))
+        n = math.sqrt(x * x + y * y + z * z + w * w)
+        return (x / n, y / n, z / n, w / n)
     theta = math.acos(dot)
-    return (math.sin((1 - t) * theta) * q0 + math.sin(t * theta) * q1) / math.sin(theta)
+    k0, k1 = math.sin((1 - t) * theta), math.sin(t * theta)
+    s = math.sin(theta)
+    x, y, z, w = ((k0 * a + k1 * b) / s for a, b in zip(q0, q1, strict=True))
+    return (x, y, z, w)
 
 
 def _angle(q0: Quat, q1: Quat) -> float:
-    return 2.0 * math.acos(min(1.0, abs(float(q0 @ q1))))
+    dot = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3]
+    return 2.0 * math.acos(min(1.0, abs(dot)))
 
 
 class SimArm:
@@ -62,14 +69,14 @@ class SimArm:
         limits: ArmLimits,
         on_refused: Callable[[SafetyLimitError], None] = lambda e: None,
     ) -> None:
-        self._p = start.xyz.copy()
-        self._q = np.asarray(start.orientation, dtype=np.float64)
+        self._p: Vec3 = start.position
+        self._q: Quat = start.orientation
         self._workspace = workspace
         self._limits = limits
         self._on_refused = on_refused
-        self._path: list[tuple[npt.NDArray[np.float64], Quat]] = []
+        self._path: list[tuple[Vec3, Quat]] = []
         self._beyond: list[float] = []
-        self._seg_start: tuple[npt.NDArray[np.float64], Quat] = (self._p.copy(), self._q.copy())
+        self._seg_start: tuple[Vec3, Quat] = (self._p, self._q)
         self._speed = 0.0
         self._v = 0.0
         self._status = MotionStatus(MotionState.IDLE)
@@ -83,24 +90,18 @@ class SimArm:
         return self._workspace
 
     @property
-    def position(self) -> npt.NDArray[np.float64]:
-        """The TCP position, m (a read-only view for the simulator's own use)."""
-        view = self._p.view()
-        view.flags.writeable = False
-        return view
+    def position(self) -> Vec3:
+        """The TCP position (x, y, z), m."""
+        return self._p
 
     @property
-    def quaternion(self) -> tuple[float, float, float, float]:
+    def quaternion(self) -> Quat:
         """The TCP orientation (x, y, z, w)."""
-        q = self._q
-        return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))
+        return self._q
 
     def pose(self) -> Pose:
         """The current TCP pose."""
-        return Pose(
-            (float(self._p[0]), float(self._p[1]), float(self._p[2])),
-            (float(self._q[0]), float(self._q[1]), float(self._q[2]), float(self._q[3])),
-        )
+        return Pose(self._p, self._q)
 
     def move_to(self, target: Pose, speed: float) -> None:
         """Start a straight-line motion to ``target`` at ``speed`` m/s."""
@@ -126,11 +127,11 @@ class SimArm:
                         wp.position,
                     )
                 )
-        self._path = [(wp.xyz.copy(), np.asarray(wp.orientation)) for wp in waypoints]
+        self._path = [(wp.position, wp.orientation) for wp in waypoints]
         # _beyond[k]: path length from the k-th waypoint from the end to the last one.
         lengths = [math.dist(a.position, b.position) for a, b in itertools.pairwise(waypoints)]
         self._beyond = [sum(lengths[len(lengths) - k :]) for k in range(len(waypoints))]
-        self._seg_start = (self._p.copy(), self._q.copy())
+        self._seg_start = (self._p, self._q)
         self._speed = speed
         self._stopping = False
         self._status = MotionStatus(MotionState.RUNNING)
@@ -203,7 +204,7 @@ class SimArm:
                 # A pure rotation: turn at the angular limit.
                 step = w_max * dt
                 if turn <= step:
-                    self._q = target_q.copy()
+                    self._q = target_q
                     self._arrive()
                     continue
                 self._q = slerp(self._q, target_q, step / turn)
@@ -213,15 +214,16 @@ class SimArm:
                 budget = min(budget, w_max * dt * seg / seg_turn)
             if dist <= budget + ARRIVAL_TOLERANCE_M:
                 budget -= dist
-                self._p = target_p.copy()
-                self._q = target_q.copy()
+                self._p, self._q = target_p, target_q
                 self._arrive()
                 continue
-            self._p = self._p + (target_p - self._p) * (budget / dist)
+            k = budget / dist
+            x, y, z = (p + (g - p) * k for p, g in zip(self._p, target_p, strict=True))
+            self._p = (x, y, z)
             progress = 1.0 - math.dist(target_p, self._p) / seg
             self._q = slerp(start_q, target_q, progress)
             return
 
     def _arrive(self) -> None:
         self._path.pop(0)
-        self._seg_start = (self._p.copy(), self._q.copy())
+        self._seg_start = (self._p, self._q)

@@ -21,6 +21,7 @@ from cavs_tasks.model.mechanics import (
     ForceCurve,
     FrictionCoefficients,
 )
+from cavs_tasks.perception.render import MAX_NOISE_DN
 
 __all__ = [
     "ArmLimits",
@@ -192,7 +193,7 @@ class CameraSettings:
         width: Frame width, px.
         height: Frame height, px.
         rate_hz: Frame rate, Hz.
-        noise_sigma: Sensor noise, DN (8-bit).
+        noise_sigma: Sensor noise, DN (8-bit), in [0, 32].
         faults: Faults to inject.
     """
 
@@ -209,8 +210,10 @@ class CameraSettings:
                 raise ConfigError(f"camera.{name}", f"an integer >= {lo} px", value)
         if not (math.isfinite(self.rate_hz) and 0 < self.rate_hz <= 1000):
             raise ConfigError("camera.rate_hz", "a rate in (0, 1000] Hz", self.rate_hz)
-        if not (math.isfinite(self.noise_sigma) and self.noise_sigma >= 0):
-            raise ConfigError("camera.noise_sigma", "a noise level >= 0 DN", self.noise_sigma)
+        if not (math.isfinite(self.noise_sigma) and 0 <= self.noise_sigma <= MAX_NOISE_DN):
+            raise ConfigError(
+                "camera.noise_sigma", f"a noise level in [0, {MAX_NOISE_DN:g}] DN", self.noise_sigma
+            )
 
 
 @dataclass(frozen=True)

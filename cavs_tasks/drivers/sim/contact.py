@@ -20,6 +20,8 @@ overload by the referee long before.
 
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 
 from cavs_tasks.model.mechanics import ForceCurve
@@ -48,6 +50,9 @@ class CavsContact:
         self._k = wall_stiffness_n_per_mm
         #: With a monotonic h there is one branch and a binary search finds it.
         self.monotonic = bool(np.all(np.diff(self._h) > 0))
+        # Lists for the per-step lookups: indexing them is far cheaper than numpy scalars.
+        self._h_list: list[float] = self._h.tolist()
+        self._f_list: list[float] = self._f.tolist()
         self._i = 0
         self.d_mm = 0.0
         self.force_n = 0.0
@@ -60,9 +65,9 @@ class CavsContact:
             return 0.0
         i = self._i
         if self.monotonic:
-            if penetration_mm >= h[-1]:
+            if penetration_mm >= self._h_list[-1]:
                 return self._bottomed(penetration_mm)
-            j = int(np.searchsorted(h, penetration_mm))
+            j = bisect.bisect_left(self._h_list, penetration_mm)
         elif penetration_mm >= h[i]:
             ahead = h[i:] >= penetration_mm
             if not ahead.any():
@@ -72,11 +77,12 @@ class CavsContact:
             below = h[: i + 1] <= penetration_mm
             j = int(np.nonzero(below)[0][-1]) + 1 if below.any() else 1
         j = min(max(j, 1), n - 1)
-        h0, h1 = h[j - 1], h[j]
+        h0, h1 = self._h_list[j - 1], self._h_list[j]
         t = 0.0 if h1 == h0 else min(1.0, max(0.0, (penetration_mm - h0) / (h1 - h0)))
         self._i = j - 1 if t < 1.0 else j
-        self.d_mm = float(self._d[j - 1] + t * TABLE_STEP_MM)
-        self.force_n = float(self._f[j - 1] + t * (self._f[j] - self._f[j - 1]))
+        f = self._f_list
+        self.d_mm = (j - 1 + t) * TABLE_STEP_MM
+        self.force_n = f[j - 1] + t * (f[j] - f[j - 1])
         return self.d_mm
 
     def _bottomed(self, penetration_mm: float) -> float:

@@ -34,16 +34,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-import numpy.typing as npt
-
 from cavs_tasks.drivers.sim.config import TubePhysics
 from cavs_tasks.route import Circle, taut_route
 from cavs_tasks.scene import Scene
 
 __all__ = ["GripLoad", "TubeEvent", "TubeModel"]
 
-Vec = npt.NDArray[np.float64]
+#: A point or direction in the plate's plane, m (plain floats: the update runs every step).
+Vec = tuple[float, float]
 
 #: A tube let go no higher than this above where it lies is set down, not dropped, m.
 SET_DOWN_HEIGHT_M = 0.003
@@ -102,18 +100,18 @@ class TubeModel:
     hook_b_xyz: tuple[float, float, float] = (math.nan, math.nan, math.nan)
     events: list[TubeEvent] = field(default_factory=list)
     _lying: list[tuple[Vec, float]] = field(default_factory=list)
-    _grip: Vec = field(default_factory=lambda: np.zeros(2))
+    _grip: Vec = (0.0, 0.0)
     _z: float = 0.0
-    _end_dir: Vec = field(default_factory=lambda: np.array([1.0, 0.0]))
+    _end_dir: Vec = (1.0, 0.0)
 
     def __post_init__(self) -> None:
         self.length = self.scene.tube.length
         self.radius = self.scene.tube.diameter / 2
-        self.pin_a = np.asarray(self.scene.pin_a.center, dtype=np.float64)
-        self.pin_b = np.asarray(self.scene.pin_b.center, dtype=np.float64)
+        self.pin_a: Vec = self.scene.pin_a.center
+        self.pin_b: Vec = self.scene.pin_b.center
         ang = math.radians(self.scene.tube.initial_direction_deg)
-        u0 = np.array([math.cos(ang), math.sin(ang)])
-        self._lying = [(self.pin_a.copy(), 0.0), (self.pin_a + self.length * u0, self.length)]
+        u0 = (math.cos(ang), math.sin(ang))
+        self._lying = [(self.pin_a, 0.0), (_along(self.pin_a, self.length, u0), self.length)]
         self._end_dir = u0
         self._z = self.scene.heights.tube
 
@@ -122,7 +120,7 @@ class TubeModel:
     @property
     def end_direction(self) -> tuple[float, float]:
         """Unit direction of the tube where it passes the fingers, toward hook B (plate frame)."""
-        return (float(self._end_dir[0]), float(self._end_dir[1]))
+        return self._end_dir
 
     @property
     def lying_z(self) -> float:
@@ -136,12 +134,13 @@ class TubeModel:
             (s in m, that point's xy, its distance to ``xy`` in m).
         """
         best = (math.inf, 0.0, self._lying[0][0])
-        for (p0, s0), (p1, s1) in zip(self._lying, self._lying[1:], strict=False):
-            seg = p1 - p0
-            n2 = float(seg @ seg)
-            t = 0.0 if n2 == 0 else min(1.0, max(0.0, float((xy - p0) @ seg) / n2))
-            q = p0 + t * seg
-            dist = float(np.hypot(*(xy - q)))
+        x, y = xy
+        for ((x0, y0), s0), ((x1, y1), s1) in zip(self._lying, self._lying[1:], strict=False):
+            sx, sy = x1 - x0, y1 - y0
+            n2 = sx * sx + sy * sy
+            t = 0.0 if n2 == 0 else min(1.0, max(0.0, ((x - x0) * sx + (y - y0) * sy) / n2))
+            q = (x0 + t * sx, y0 + t * sy)
+            dist = math.hypot(x - q[0], y - q[1])
             if dist < best[0]:
                 best = (dist, s0 + t * (s1 - s0), q)
         return best[1], best[2], best[0]
@@ -184,9 +183,9 @@ class TubeModel:
 
     def step_held(self, t: float, grip_xy: Vec, z: float, load: GripLoad) -> None:
         """Advance the held tube to the fingers' new position (plate frame, m)."""
-        moved = grip_xy - self._grip
+        moved = (grip_xy[0] - self._grip[0], grip_xy[1] - self._grip[1])
         dz = z - self._z
-        self._grip, self._z = grip_xy.copy(), z
+        self._grip, self._z = grip_xy, z
         ph = self.physics
         ea = ph.axial_stiffness_n
         if self.hook_a_on:
@@ -244,12 +243,12 @@ class TubeModel:
         self.sigma, self.theta = rt.sigma, rt.theta
         self._route_len = rt.length
         self._anchor_len = rt.length - self._free_tangent(grip_xy) if rt.sigma else rt.length
-        self._end_dir = np.asarray(rt.end_direction)
+        self._end_dir = rt.end_direction
 
     def _free_tangent(self, xy: Vec) -> float:
         """Length of the straight piece from the cylinder to ``xy``, m."""
-        c = self.circle.c
-        return math.sqrt(max(0.0, float((xy - c) @ (xy - c)) - self.circle.radius**2))
+        (cx, cy), r = self.circle.center, self.circle.radius
+        return math.sqrt(max(0.0, (xy[0] - cx) ** 2 + (xy[1] - cy) ** 2 - r * r))
 
     def _strain_anchor(self) -> float:
         return max(0.0, self._anchor_len - self.a) / self.a
@@ -260,7 +259,7 @@ class TubeModel:
 
     def _tail_drag(self, moved: Vec) -> float:
         """Plate friction on the free tail when the fingers drag it behind them, N."""
-        if self.hook_b_on or float(moved @ self._end_dir) >= 0.0:
+        if self.hook_b_on or moved[0] * self._end_dir[0] + moved[1] * self._end_dir[1] >= 0.0:
             return 0.0
         ph = self.physics
         return ph.plate_friction * ph.linear_weight_n_per_m * (self.length - self.s_g)
@@ -285,7 +284,7 @@ class TubeModel:
         The eye lets the tube's end come up to the hook tolerance closer
         than the pin's axis before the tail is loaded.
         """
-        span = float(np.hypot(*(self.pin_b - xy)))
+        span = math.hypot(self.pin_b[0] - xy[0], self.pin_b[1] - xy[1])
         return max(0.0, span - self.physics.hook_tolerance_m)
 
     def _slip_grip(self, t: float, capacity: float, ea: float, drag: float) -> None:
@@ -409,15 +408,15 @@ class TubeModel:
     def _hook_b(self, t: float) -> None:
         """Track hook B and hook it on pin B when lowered past the pin's top near its axis."""
         tail = self.length - self.s_g
-        xy = self._grip + tail * self._end_dir
+        xy = _along(self._grip, tail, self._end_dir)
         z = self._z + self.v_offset
         prev_z = self.hook_b_xyz[2]
-        self.hook_b_xyz = (float(xy[0]), float(xy[1]), z)
+        self.hook_b_xyz = (xy[0], xy[1], z)
         if self.hook_b_on or math.isnan(prev_z):
             return
         top = self.scene.pin_b.height
         if prev_z >= top > z:
-            miss = float(np.hypot(*(xy - self.pin_b)))
+            miss = math.hypot(xy[0] - self.pin_b[0], xy[1] - self.pin_b[1])
             if miss <= self.physics.hook_tolerance_m:
                 self.hook_b_on = True
                 self.events.append(
@@ -435,12 +434,11 @@ class TubeModel:
 
     def _lay_down(self) -> None:
         """Record where the released tube lies, for a later grasp."""
-        tail_end = self._grip + (self.length - self.s_g) * self._end_dir
-        pts: list[tuple[Vec, float]] = [(self.pin_a.copy(), 0.0)] if self.hook_a_on else []
-        pts += [(self._grip.copy(), self.s_g), (tail_end, self.length)]
+        tail_end = _along(self._grip, self.length - self.s_g, self._end_dir)
+        pts: list[tuple[Vec, float]] = [(self.pin_a, 0.0)] if self.hook_a_on else []
+        pts += [(self._grip, self.s_g), (tail_end, self.length)]
         if not self.hook_a_on:
-            start = self._grip - self.s_g * self._end_dir
-            pts.insert(0, (start, 0.0))
+            pts.insert(0, (_along(self._grip, -self.s_g, self._end_dir), 0.0))
         self._lying = pts
 
     def _settle_hooked(self, t: float) -> None:
@@ -489,3 +487,8 @@ class TubeModel:
         with both hooks on, the arc is that of the route pin A -> pin B.
         """
         return self.theta if self.hook_a_on and self.sigma != 0 else 0.0
+
+
+def _along(p: Vec, distance: float, u: Vec) -> Vec:
+    """The point ``distance`` from ``p`` along the unit vector ``u``, m."""
+    return (p[0] + distance * u[0], p[1] + distance * u[1])

@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import numpy.typing as npt
 
 from cavs_tasks.drivers.base import FINGERS, Finger, Pose, Robot
 from cavs_tasks.drivers.sim.arm import SimArm
@@ -38,6 +37,10 @@ FINGER_HALF_WIDTH_M = 0.010
 #: Deepest a finger may already press into a tube's outline when the tube comes
 #: between the fingers, mm; deeper, the closed fingers push it aside.
 ENTRY_PENETRATION_MM = 1.0
+#: Points of the friction-capacity table over d in [0, d_max]: 2.5 um apart.
+CAPACITY_TABLE_SIZE = 2001
+
+Vec3 = tuple[float, float, float]
 
 
 class SimClock:
@@ -65,14 +68,13 @@ class TraceRow:
     hooks: tuple[bool, bool]
 
 
-def _rotation(q: tuple[float, float, float, float]) -> npt.NDArray[np.float64]:
+def _tool_axes(q: tuple[float, float, float, float]) -> tuple[Vec3, Vec3, Vec3]:
+    """The tool's x, y and z axes in the base frame: the columns of the rotation of ``q``."""
     x, y, z, w = q
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
+    return (
+        (1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w)),
+        (2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w)),
+        (2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)),
     )
 
 
@@ -115,9 +117,9 @@ class SimWorld:
         self._overloaded: set[Finger] = set()
         self.trace: list[TraceRow] | None = [] if trace else None
         self._dt = 1.0 / cfg.physics_rate_hz
-        self._d_grid = np.linspace(0.0, cfg.geometry.d_max_mm, 2001)
-        self._capacity_tables: dict[float, npt.NDArray[np.float64]] = {}
-        self._origin = np.asarray(scene.origin, dtype=np.float64)
+        self._capacity_step = cfg.geometry.d_max_mm / (CAPACITY_TABLE_SIZE - 1)
+        self._capacity_tables: dict[float, list[float]] = {}
+        self._origin = scene.origin
 
     @property
     def robot(self) -> Robot:
@@ -162,21 +164,22 @@ class SimWorld:
     # -- physics ------------------------------------------------------------------
 
     def _contact(self, t: float) -> None:
-        position = self.arm.position
-        rot = _rotation(self.arm.quaternion)
-        x_t, y_t, z_t = rot[:, 0], rot[:, 1], rot[:, 2]
-        tcp_xy = position[:2] - self._origin[:2]
-        z = float(position[2] - self._origin[2])
+        px, py, pz = self.arm.position
+        x_t, y_t, z_t = _tool_axes(self.arm.quaternion)
+        ox, oy, oz = self._origin
+        tcp_xy = (px - ox, py - oy)
+        z = pz - oz
         tube = self.tube
         ph = self.config.tube
-        y_plane = y_t[:2] / max(float(np.hypot(*y_t[:2])), 1e-9)
+        n_y = max(math.hypot(y_t[0], y_t[1]), 1e-9)
+        y_plane = (y_t[0] / n_y, y_t[1] / n_y)
         if tube.held:
             lateral, vertical, s = tube.lateral_offset, tube.v_offset, tube.s_g
         else:
             s, point, _ = tube.nearest(tcp_xy)
-            rel = point - tcp_xy
-            lateral = float(rel @ y_plane)
-            along = float(rel @ x_t[:2])
+            rel = (point[0] - tcp_xy[0], point[1] - tcp_xy[1])
+            lateral = rel[0] * y_plane[0] + rel[1] * y_plane[1]
+            along = rel[0] * x_t[0] + rel[1] * x_t[1]
             vertical = tube.lying_z - z
             if abs(along) > FINGER_HALF_WIDTH_M:
                 vertical = math.inf
@@ -212,16 +215,16 @@ class SimWorld:
             lost = [f.value for f in FINGERS if self.contacts[f].d_mm <= 0.0]
             tube.release(t, f"{' and '.join(lost)} finger lost contact")
         if tube.held:
-            grip_xy = tcp_xy + lateral * y_plane
+            grip_xy = (tcp_xy[0] + lateral * y_plane[0], tcp_xy[1] + lateral * y_plane[1])
             ux, uy = tube.end_direction
-            along = abs(ux * float(z_t[0]) + uy * float(z_t[1]))
+            along = abs(ux * z_t[0] + uy * z_t[1])
             tube.step_held(
                 t,
                 grip_xy,
                 z,
                 GripLoad(
                     in_plane_n=self._capacity(math.acos(min(1.0, along))),
-                    vertical_n=self._capacity(math.acos(min(1.0, abs(float(z_t[2]))))),
+                    vertical_n=self._capacity(math.acos(min(1.0, abs(z_t[2])))),
                 ),
             )
 
@@ -230,16 +233,23 @@ class SimWorld:
 
         eq. (1) via :func:`~cavs_tasks.model.mechanics.friction_capacity`,
         tabulated over d once per pull angle (to 1 mrad; a top-down tool has
-        only two) and interpolated, which keeps the physics step cheap.
+        only two) on a uniform grid and interpolated linearly, which keeps the
+        physics step cheap.
         """
         key = round(angle_rad, 3)
         table = self._capacity_tables.get(key)
         if table is None:
             cfg = self.config
-            table = np.asarray(friction_capacity(self._d_grid, key, cfg.friction, cfg.force_curve))
+            grid = np.linspace(0.0, cfg.geometry.d_max_mm, CAPACITY_TABLE_SIZE)
+            table = np.asarray(friction_capacity(grid, key, cfg.friction, cfg.force_curve)).tolist()
             self._capacity_tables[key] = table
-        d = [self.contacts[f].d_mm for f in FINGERS]
-        return float(np.interp(d, self._d_grid, table).sum())
+        total = 0.0
+        last = len(table) - 1
+        for f in FINGERS:
+            x = min(max(self.contacts[f].d_mm / self._capacity_step, 0.0), float(last))
+            i = min(int(x), last - 1)
+            total += table[i] + (x - i) * (table[i + 1] - table[i])
+        return total
 
     def _record(self, t: float) -> None:
         assert self.trace is not None
