@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -37,9 +38,8 @@ class Circle:
         return np.asarray(self.center, dtype=np.float64)
 
 
-@dataclass(frozen=True)
-class Route:
-    """A taut-string route from an anchor to an end point.
+class Route(NamedTuple):
+    """A taut-string route from an anchor to an end point (a tuple: one is made a step).
 
     Args:
         length: Geometric length, m.
@@ -97,10 +97,8 @@ def wrap_onset(anchor: Point, end: Point, circle: Circle) -> int:
     return 1 if sx * oy - sy * ox > 0 else -1
 
 
-def _arc(anchor: Point, end: Point, circle: Circle, sigma: int, theta_prev: float) -> float:
-    """Contact arc for winding sigma, unwrapped to be nearest ``theta_prev``, rad."""
-    phi_a = tangent_angle(anchor, circle, sigma, leaving=False)
-    phi_e = tangent_angle(end, circle, sigma, leaving=True)
+def _arc(phi_a: float, phi_e: float, sigma: int, theta_prev: float) -> float:
+    """Contact arc between two tangent angles for winding sigma, nearest ``theta_prev``, rad."""
     raw = sigma * (phi_e - phi_a)
     return raw + 2 * math.pi * round((theta_prev - raw) / (2 * math.pi))
 
@@ -125,13 +123,13 @@ def taut_route(
         sigma = wrap_onset(anchor, end, circle)
         theta_prev = 0.0
     if sigma != 0:
-        theta = _arc(anchor, end, circle, sigma, theta_prev)
+        phi_e = tangent_angle(end, circle, sigma, leaving=True)
+        theta = _arc(tangent_angle(anchor, circle, sigma, leaving=False), phi_e, sigma, theta_prev)
         if theta > 0.0:
             r = circle.radius
             cx, cy = circle.center
             t_a = math.sqrt(max(0.0, (anchor[0] - cx) ** 2 + (anchor[1] - cy) ** 2 - r * r))
             t_e = math.sqrt(max(0.0, (end[0] - cx) ** 2 + (end[1] - cy) ** 2 - r * r))
-            phi_e = tangent_angle(end, circle, sigma, leaving=True)
             direction = _unit(
                 float(end[0]) - cx - r * math.cos(phi_e), float(end[1]) - cy - r * math.sin(phi_e)
             )

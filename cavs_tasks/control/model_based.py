@@ -86,10 +86,10 @@ class ModelBasedController:
         """
         r = check_r_img(r_img)
         target = check_r_img(r_target, "r_target")
-        d_target = self.geometry.deformation(target)
-        d_est = self.geometry.deformation(r)
         if abs(r - target) <= self.epsilon:
             return 0.0
+        d_target = self.geometry.deformation(target)
+        d_est = self.geometry.deformation(r)
         delta = self.gain * (d_est - d_target)
         if delta > 0.0:
             return min(delta, self.max_open_step_mm, max(0.0, d_est - self.opening_margin_mm))

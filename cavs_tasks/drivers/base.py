@@ -16,7 +16,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum, StrEnum
-from typing import Protocol, runtime_checkable
+from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
@@ -257,9 +257,10 @@ class FingertipCameras(Protocol):
         ...
 
 
-@dataclass(frozen=True)
-class FingerState:
+class FingerState(NamedTuple):
     """What the friction-mode loop knows about one finger after its last frame.
+
+    A named tuple: the loop makes two a camera frame.
 
     Args:
         r_img: Normalised red area, fraction (eq. 11); NaN before the first frame.

@@ -238,6 +238,11 @@ class FingertipRenderer:
         self._rows = (round(cfg.band_rows[0] * h), round(cfg.band_rows[1] * h))
         self._noise = self._noise_bank()
         self._w_sc_px = self.geometry.w_img(self.geometry.d_sc_mm, cfg.focal_px)
+        #: Paper projection with C on the optical axis: faces from the r_img table.
+        self._on_axis = cfg.projection is Projection.PAPER and abs(self.geometry.p_cx0_mm) < 1e-9
+        self._pinhole_faces = (
+            cfg.projection is Projection.PINHOLE and cfg.face_half_height_mm is not None
+        )
 
     def _lit(self, bgr: tuple[int, int, int]) -> FloatArray:
         """A colour under the configured illumination, H x W x 3, unclipped DN."""
@@ -266,7 +271,7 @@ class FingertipRenderer:
         extent is (left, right), unclipped.
         """
         f, cx = self.config.focal_px, self.config.centre_px
-        if self.config.projection is Projection.PAPER and abs(self.geometry.p_cx0_mm) < 1e-9:
+        if self._on_axis:
             half = self.geometry.r_img(d_mm) * self._w_sc_px
             return (cx - half, cx), (cx, cx + half)
         pose = self.geometry.pose(d_mm)
@@ -347,7 +352,7 @@ class FingertipRenderer:
         size = self._bg.size
         offset = 0 if noise.size == 0 else int(self._rng.integers(0, noise.size - size + 1))
         half_height = self.config.face_half_height_mm
-        if self.config.projection is Projection.PINHOLE and half_height is not None:
+        if self._pinhole_faces and half_height is not None:
             cover = self._pinhole_cover(d_mm, half_height)[:, :, None]
             frame = _to_u8(self._bg_f + cover * (self._red_f - self._bg_f))
             self._add_highlights(frame)

@@ -30,6 +30,9 @@ from cavs_tasks.perception.detector import RedAreaDetector
 
 __all__ = ["FrictionModeLoop", "LoopFault", "LoopSettings"]
 
+#: The controller's names of the fingers (``Finger.value`` is slow to look up per frame).
+_NAMES: dict[Finger, str] = {f: f.value for f in FINGERS}
+
 
 @dataclass(frozen=True)
 class LoopSettings:
@@ -154,19 +157,21 @@ class FrictionModeLoop:
         if self._started is None:
             self._started = now
         cameras = self._robot.cameras
+        settings = self.settings
         commands: dict[Finger, float] = {}
         for f in FINGERS:
             frame = cameras.latest(f)
             # Before the first frame, age counts from the loop's first step.
             age = now - (self._started if frame is None else frame.stamp)
-            if age > self.settings.stale_after_s:
+            if age > settings.stale_after_s:
                 what = "no frame yet" if frame is None else f"newest frame {age:.2f} s old"
                 self._stop(f, f"{f.value} camera stale: {what}")
                 continue
-            if frame is None or frame.seq == self._seq[f]:
+            last = self._seq[f]
+            if frame is None or frame.seq == last:
                 continue
-            skipped = frame.seq - self._seq[f] - 1 if self._seq[f] >= 0 else 0
-            self.frames_skipped += max(0, skipped)
+            if last >= 0 and frame.seq > last + 1:
+                self.frames_skipped += frame.seq - last - 1
             self._seq[f] = frame.seq
             self.frames_used += 1
             area = self._detector.red_area(frame.image)
@@ -175,9 +180,10 @@ class FrictionModeLoop:
             if ref is None:
                 continue
             r = area / ref
-            contact = r >= self.settings.contact_fraction
+            contact = r >= settings.contact_fraction
+            name = _NAMES[f]
             if r > R_MAX:
-                self._stop(f, f"{f.value} r_img {r:.2f} beyond {R_MAX} (overload)")
+                self._stop(f, f"{name} r_img {r:.2f} beyond {R_MAX} (overload)")
                 self._set_state(f, r, contact, frame.stamp, age, False, False)
                 continue
             if self.fault is not None:
@@ -188,8 +194,8 @@ class FrictionModeLoop:
             elif self._touched[f] and not self._lost[f]:
                 # The object left this finger: hold it rather than close onto nothing.
                 self._lost[f] = True
-                self._control.clear_target([f.value])
-            cmd = self._control.update(f.value, r)
+                self._control.clear_target([name])
+            cmd = self._control.update(name, r)
             if cmd.delta_mm != 0.0:
                 commands[f] = cmd.position_m
             self._set_state(f, r, contact, frame.stamp, age, cmd.converged, cmd.saturated)
@@ -212,7 +218,7 @@ class FrictionModeLoop:
         self._state[f] = FingerState(
             r_img=r,
             mode=self._thresholds.classify(r),
-            target=self._control.target(f.value),
+            target=self._control.target(_NAMES[f]),
             converged=converged,
             contact=contact,
             stamp=stamp,

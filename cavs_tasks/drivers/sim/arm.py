@@ -32,18 +32,19 @@ ARRIVAL_TOLERANCE_M = 1e-6
 
 def slerp(q0: Quat, q1: Quat, t: float) -> Quat:
     """Spherical interpolation between unit quaternions (x, y, z, w), shortest path."""
-    dot = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3]
+    x0, y0, z0, w0 = q0
+    x1, y1, z1, w1 = q1
+    dot = x0 * x1 + y0 * y1 + z0 * z1 + w0 * w1
     if dot < 0.0:
-        q1, dot = (-q1[0], -q1[1], -q1[2], -q1[3]), -dot
+        x1, y1, z1, w1, dot = -x1, -y1, -z1, -w1, -dot
     if dot > 0.9995:
-        x, y, z, w = (a + t * (b - a) for a, b in zip(q0, q1, strict=True))
+        x, y, z, w = x0 + t * (x1 - x0), y0 + t * (y1 - y0), z0 + t * (z1 - z0), w0 + t * (w1 - w0)
         n = math.sqrt(x * x + y * y + z * z + w * w)
         return (x / n, y / n, z / n, w / n)
     theta = math.acos(dot)
-    k0, k1 = math.sin((1 - t) * theta), math.sin(t * theta)
     s = math.sin(theta)
-    x, y, z, w = ((k0 * a + k1 * b) / s for a, b in zip(q0, q1, strict=True))
-    return (x, y, z, w)
+    k0, k1 = math.sin((1 - t) * theta) / s, math.sin(t * theta) / s
+    return (k0 * x0 + k1 * x1, k0 * y0 + k1 * y1, k0 * z0 + k1 * z1, k0 * w0 + k1 * w1)
 
 
 def _angle(q0: Quat, q1: Quat) -> float:
@@ -218,8 +219,8 @@ class SimArm:
                 self._arrive()
                 continue
             k = budget / dist
-            x, y, z = (p + (g - p) * k for p, g in zip(self._p, target_p, strict=True))
-            self._p = (x, y, z)
+            (x, y, z), (gx, gy, gz) = self._p, target_p
+            self._p = (x + (gx - x) * k, y + (gy - y) * k, z + (gz - z) * k)
             progress = 1.0 - math.dist(target_p, self._p) / seg
             self._q = slerp(start_q, target_q, progress)
             return

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from cavs_tasks.drivers.sim.config import TubePhysics
 from cavs_tasks.route import Circle, taut_route
@@ -59,9 +60,8 @@ class TubeEvent:
     text: str
 
 
-@dataclass(frozen=True)
-class GripLoad:
-    """What the fingers can resist, as the tube model needs it.
+class GripLoad(NamedTuple):
+    """What the fingers can resist, as the tube model needs it (a tuple: one is made a step).
 
     Args:
         in_plane_n: Two-finger capacity against a pull along the tube, N.
@@ -287,13 +287,13 @@ class TubeModel:
         span = math.hypot(self.pin_b[0] - xy[0], self.pin_b[1] - xy[1])
         return max(0.0, span - self.physics.hook_tolerance_m)
 
+    def _net(self, s: float, ea: float, drag: float) -> float:
+        """Net pull on the held point if the fingers held material point ``s``, N (toward A > 0)."""
+        return self._finger_tension(s, ea) - self._tail_tension(s, ea, drag)
+
     def _slip_grip(self, t: float, capacity: float, ea: float, drag: float) -> None:
         """Let the tube slip through the fingers until the net pull is within their capacity."""
-
-        def net(s: float) -> float:
-            return self._finger_tension(s, ea) - self._tail_tension(s, ea, drag)
-
-        now = net(self.s_g)
+        now = self._net(self.s_g, ea, drag)
         if abs(now) <= capacity:
             return
         lo_bound = (self.a if self.sigma else 0.0) + MIN_PIECE_M
@@ -311,18 +311,18 @@ class TubeModel:
             return
         if now > capacity:
             lo, hi, target = self.s_g, hi_bound, capacity
-            if net(hi) > capacity:
+            if self._net(hi, ea, drag) > capacity:
                 self.s_g = hi
                 self.release(t, "the tube slipped out of the fingers toward hook A", slipped=True)
                 return
         else:
             lo, hi, target = lo_bound, self.s_g, -capacity
-            if net(lo) < target:
+            if self._net(lo, ea, drag) < target:
                 self.s_g = lo
                 return
         for _ in range(_BISECT):
             mid = 0.5 * (lo + hi)
-            if net(mid) > target:
+            if self._net(mid, ea, drag) > target:
                 lo = mid
             else:
                 hi = mid
@@ -354,14 +354,15 @@ class TubeModel:
 
         lo, hi = MIN_PIECE_M, total - MIN_PIECE_M
         a0 = min(max(a0, lo), hi)
-        if t_other(a0) > g * t_anchor(a0):
+        anchor0, other0 = t_anchor(a0), t_other(a0)
+        if other0 > g * anchor0:
             # The anchor piece gives material up: a falls until t_other = g t_anchor.
             lo, hi = lo, a0
             for _ in range(_BISECT):
                 mid = 0.5 * (lo + hi)
                 lo, hi = (lo, mid) if t_other(mid) > g * t_anchor(mid) else (mid, hi)
             return 0.5 * (lo + hi)
-        if t_anchor(a0) > g * t_other(a0):
+        if anchor0 > g * other0:
             lo, hi = a0, hi
             for _ in range(_BISECT):
                 mid = 0.5 * (lo + hi)

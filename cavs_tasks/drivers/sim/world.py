@@ -111,6 +111,8 @@ class SimWorld:
             )
             for f in FINGERS
         }
+        self._contact_pairs = tuple(self.contacts.items())
+        self._overload_n = cfg.force_curve.f_sc_top_n
         self.overloads: list[str] = []
         self._in_reach = False
         self._blocked = False
@@ -198,21 +200,20 @@ class SimWorld:
                 self._blocked = max(pen.values()) > ENTRY_PENETRATION_MM
             reach = reach and not self._blocked
         self._in_reach = abs(vertical) <= ph.cavs_half_length_m
-        for f in FINGERS:
-            self.contacts[f].update(pen[f] if reach else -1.0)
-            force = self.contacts[f].force_n
-            limit = self.config.force_curve.f_sc_top_n
+        limit = self._overload_n
+        for f, contact in self._contact_pairs:
+            contact.update(pen[f] if reach else -1.0)
+            force = contact.force_n
             if force > limit and f not in self._overloaded:
                 self._overloaded.add(f)
                 self.overloads.append(
                     f"{f.value} finger overloaded: {force:.2f} N beyond the SC range "
                     f"(max {limit:.2f} N, Fig. 3) at t = {t:.2f} s"
                 )
-        both = all(self.contacts[f].d_mm > 0.0 for f in FINGERS)
-        if both and not tube.held:
+        lost = [f.value for f, contact in self._contact_pairs if contact.d_mm <= 0.0]
+        if not lost and not tube.held:
             tube.grasp(t, s, lateral, vertical)
-        elif tube.held and not both:
-            lost = [f.value for f in FINGERS if self.contacts[f].d_mm <= 0.0]
+        elif tube.held and lost:
             tube.release(t, f"{' and '.join(lost)} finger lost contact")
         if tube.held:
             grip_xy = (tcp_xy[0] + lateral * y_plane[0], tcp_xy[1] + lateral * y_plane[1])
@@ -245,8 +246,8 @@ class SimWorld:
             self._capacity_tables[key] = table
         total = 0.0
         last = len(table) - 1
-        for f in FINGERS:
-            x = min(max(self.contacts[f].d_mm / self._capacity_step, 0.0), float(last))
+        for _, contact in self._contact_pairs:
+            x = min(max(contact.d_mm / self._capacity_step, 0.0), float(last))
             i = min(int(x), last - 1)
             total += table[i] + (x - i) * (table[i + 1] - table[i])
         return total
