@@ -18,6 +18,12 @@ __all__ = ["kernel"]
 _F = TypeVar("_F", bound=Callable[..., Any])
 
 
-def kernel(signature: str) -> Callable[[_F], _F]:
-    """``numba.njit`` compiled now for ``signature``, cached on disk, releasing the GIL."""
-    return cast(Callable[[_F], _F], numba.njit(signature, cache=True, nogil=True))
+def kernel(signature: str, inline: bool = False) -> Callable[[_F], _F]:
+    """``numba.njit`` compiled now for ``signature``, cached on disk, releasing the GIL.
+
+    ``inline`` inlines the kernel into compiled callers (numba's
+    ``inline="always"``), for small kernels called in a loop: a call passes
+    its arrays with reference counting, about 45 ns each time.
+    """
+    how = "always" if inline else "never"
+    return cast(Callable[[_F], _F], numba.njit(signature, cache=True, nogil=True, inline=how))

@@ -39,6 +39,7 @@ integer DN). About 25 us a 320 x 240 frame, 4-5 frame copies
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from enum import StrEnum
@@ -244,6 +245,17 @@ class FingertipRenderer:
             cfg.projection is Projection.PINHOLE and cfg.face_half_height_mm is not None
         )
 
+    def twin(self, rng: np.random.Generator) -> FingertipRenderer:
+        """A renderer of the same camera that shares this one's images and noise bank.
+
+        It draws its noise offsets (and highlights) from ``rng``, so its
+        frames differ; sharing keeps two cameras' working set (images and
+        bank, about 0.9 MB at 320 x 240) in half the cache.
+        """
+        other = copy.copy(self)
+        other._rng = rng
+        return other
+
     def _lit(self, bgr: tuple[int, int, int]) -> FloatArray:
         """A colour under the configured illumination, H x W x 3, unclipped DN."""
         out: FloatArray = self._gain * np.asarray(bgr, dtype=np.float64)
@@ -411,52 +423,61 @@ def _to_u8(values: FloatArray) -> BgrImage:
 
 _IMAGE = "Array(uint8, 3, 'C', readonly=True)"
 _OUT = "uint8[:, :, ::1]"
-_BANK = "Array(uint8, 1, 'C', readonly=True)"
+_BYTES = "Array(uint8, 1, 'C', readonly=True)"
 _NO_NOISE: npt.NDArray[np.uint8] = np.zeros(0, np.uint8)
 #: The zero of the noise bank's bytes: a byte m holds the noise m - 128 DN.
 NOISE_BIAS = 128
 
 
-@kernel("float64(float64, float64, int64)")
+@kernel("float64(float64, float64, int64)", inline=True)
 def _overlap(lo: float, hi: float, u: int) -> float:
     """Length of [lo, hi) inside the pixel column [u, u + 1), px."""
     return max(0.0, min(hi, u + 1.0) - max(lo, float(u)))
 
 
-@kernel("void(uint8[::1], Array(uint8, 1, 'C', readonly=True))")
-def _copy(out: npt.NDArray[np.uint8], src: npt.NDArray[np.uint8]) -> None:
-    """out[:] = src[:] for equal sizes, as a loop LLVM vectorises (numba's slice copy is slower)."""
-    for i in range(out.size):
-        out[i] = src[i]
+@kernel("uint8(uint8, uint8, uint8)", inline=True)
+def _noisy(x: int, m: int, bias: int) -> int:
+    """x + m - bias clipped to [0, 255], in uint8 operations (see :func:`_paint`)."""
+    p = np.uint8(max(m, bias) - bias)
+    q = np.uint8(bias - min(m, bias))
+    return np.uint8(max(np.uint8(min(x, np.uint8(255 - p)) + p), q) - q)
 
 
-@kernel(f"void({_OUT}, {_BANK}, int64)")
-def _add_noise(frame: BgrImage, noise: npt.NDArray[np.uint8], offset: int) -> None:
-    """Add the biased noise bank from ``offset`` to the frame, saturating (no-op if empty).
+@kernel(f"void(uint8[::1], {_BYTES}, {_BYTES})", inline=True)
+def _paint(
+    out: npt.NDArray[np.uint8], src: npt.NDArray[np.uint8], noise: npt.NDArray[np.uint8]
+) -> None:
+    """out = src + noise, saturating, for equal sizes; out = src if ``noise`` is empty.
 
-    A bank byte m holds the noise m - 128: the frame byte x becomes
-    sat(sat(x + p) - q) with p = sat(m - 128) and q = sat(128 - m), only one
-    of which is non-zero, i.e. x + m - 128 clipped to [0, 255]. In uint8
-    operations (sat(x + p) = min(x, 255 - p) + p, sat(y - q) = max(y, q) - q)
-    LLVM vectorises it; a widened signed sum measured 4x slower and a
-    separate positive and negative bank 1.4x slower (twice the bytes read).
+    A noise byte m holds m - 128: the result is sat(sat(x + p) - q) with
+    p = sat(m - 128) and q = sat(128 - m), only one of which is non-zero,
+    i.e. x + m - 128 clipped to [0, 255]. In uint8 operations
+    (sat(x + p) = min(x, 255 - p) + p, sat(y - q) = max(y, q) - q) LLVM
+    vectorises it; a widened signed sum measured 4x slower and separate
+    positive and negative banks 1.4x slower (twice the bytes read). The
+    loops index from 0: with a signed offset numba's negative-index test
+    keeps LLVM from vectorising (50x slower).
     """
     if noise.size == 0:
+        for i in range(out.size):
+            out[i] = src[i]
         return
-    out = frame.reshape(-1)
-    bank = noise[offset : offset + out.size]
     bias = np.uint8(NOISE_BIAS)
     for i in range(out.size):
-        m = bank[i]
-        p = np.uint8(max(m, bias) - bias)
-        q = np.uint8(bias - min(m, bias))
-        y = np.uint8(min(out[i], np.uint8(255 - p)) + p)
-        out[i] = np.uint8(max(y, q) - q)
+        out[i] = _noisy(src[i], noise[i], bias)
+
+
+@kernel(f"void({_OUT}, {_BYTES}, int64)")
+def _add_noise(frame: BgrImage, noise: npt.NDArray[np.uint8], offset: int) -> None:
+    """Add the noise bank from ``offset`` to the frame, saturating (no-op if empty)."""
+    if noise.size > 0:
+        out = frame.reshape(-1)
+        _paint(out, out, noise[offset : offset + out.size])
 
 
 @kernel(
     f"void({_OUT}, {_IMAGE}, {_IMAGE}, int64, int64, "
-    f"float64, float64, float64, float64, {_BANK}, int64)"
+    f"float64, float64, float64, float64, {_BYTES}, int64)"
 )
 def _compose(
     frame: BgrImage,
@@ -476,10 +497,9 @@ def _compose(
     A column's red fraction is its covered length (the union's, so
     overlapping faces are not counted twice); fully covered columns copy the
     red image, partly covered ones blend it with the background and round.
-    The frame is first the whole background in one copy, then each row's red
-    runs are copied over it, then the noise is added in one pass. Loops run
-    over slices from index 0 so LLVM can vectorise them; painting row by
-    row from the runs instead measured 2.5x slower (per-call overhead).
+    The whole frame is first the background plus its noise, in one pass;
+    then each row's red runs are painted over it with the same noise bytes.
+    So the noise costs no pass of its own.
     """
     w = frame.shape[1]
     lo_x, hi_x = max(lo0, lo1), min(hi0, hi1)
@@ -500,18 +520,31 @@ def _compose(
             n += 1
     starts[n] = w
     out, b, r = frame.reshape(-1), bg.reshape(-1), red.reshape(-1)
-    _copy(out, b)
+    noisy = noise.size > 0
+    bank = noise[offset : offset + out.size] if noisy else noise
+    _paint(out, b, bank)
     row = 3 * w
+    bias = np.uint8(NOISE_BIAS)
     for v in range(r0, r1):
         s = v * row
         for k in range(n):
             c = cover[starts[k]]
             if c <= 0.0:
                 continue
-            i0, i1 = s + 3 * starts[k], s + 3 * starts[k + 1]
-            if c >= 1.0:
-                _copy(out[i0:i1], r[i0:i1])
+            i0 = np.uint64(s + 3 * starts[k])
+            count = np.uint64(3 * (starts[k + 1] - starts[k]))
+            # Unsigned indices: numba then has no negative-index test to keep LLVM
+            # from vectorising the loop (a signed offset measured 50x slower).
+            if c >= 1.0 and noisy:
+                for i in range(count):
+                    j = i0 + i
+                    out[j] = _noisy(r[j], bank[j], bias)
+            elif c >= 1.0:
+                for i in range(count):
+                    j = i0 + i
+                    out[j] = r[j]
             else:
-                for i in range(i0, i1):
-                    out[i] = np.uint8(b[i] + c * (np.float64(r[i]) - b[i]) + 0.5)
-    _add_noise(frame, noise, offset)
+                for i in range(count):
+                    j = i0 + i
+                    x = np.uint8(b[j] + c * (np.float64(r[j]) - b[j]) + 0.5)
+                    out[j] = _noisy(x, bank[j], bias) if noisy else x

@@ -223,3 +223,15 @@ def test_noise_is_added_with_saturation_and_its_sigma() -> None:
     assert top.sum() > 10_000
     assert bright[top].min() >= 255 - 6 * sigma
     assert (bright[top] == 255).mean() == pytest.approx(0.5, abs=0.02)
+
+
+def test_a_twin_shares_the_camera_but_draws_its_own_noise() -> None:
+    cfg = RenderConfig(noise_sigma_dn=4.0, seed=3)
+    first = FingertipRenderer(cfg)
+    twin = first.twin(np.random.default_rng(8))
+    again = FingertipRenderer(cfg).twin(np.random.default_rng(8))
+    a, b = first.render(2.0), twin.render(2.0)
+    assert not np.array_equal(a, b)  # other noise offsets
+    assert np.array_equal(b, again.render(2.0))  # but seeded: the same twin frames
+    clean = FingertipRenderer(RenderConfig(noise_sigma_dn=0.0, seed=3)).render(2.0)
+    assert abs((b.astype(int) - clean).std() - 4.0) < 0.2

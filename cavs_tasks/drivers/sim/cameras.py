@@ -31,16 +31,19 @@ class SimCameras:
         self._settings = settings
         self._period = 1.0 / settings.rate_hz
         self._next_t = 0.0
+        first = FingertipRenderer(
+            RenderConfig(
+                width_px=settings.width,
+                height_px=settings.height,
+                noise_sigma_dn=settings.noise_sigma,
+            ),
+            geometry,
+            np.random.default_rng([seed, 0]),
+        )
+        # One camera model: the second camera shares the images and the noise bank
+        # and draws its own noise offsets.
         self._renderers = {
-            f: FingertipRenderer(
-                RenderConfig(
-                    width_px=settings.width,
-                    height_px=settings.height,
-                    noise_sigma_dn=settings.noise_sigma,
-                ),
-                geometry,
-                np.random.default_rng([seed, i]),
-            )
+            f: first if i == 0 else first.twin(np.random.default_rng([seed, i]))
             for i, f in enumerate(FINGERS)
         }
         self._fault_rng = np.random.default_rng([seed, 99])
