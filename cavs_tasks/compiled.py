@@ -9,7 +9,7 @@ so a ROS 2 executor thread keeps running while one works.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, TypeVar, cast
+from typing import Any, Literal, TypeVar, cast
 
 import numba
 
@@ -25,5 +25,5 @@ def kernel(signature: str, inline: bool = False) -> Callable[[_F], _F]:
     ``inline="always"``), for small kernels called in a loop: a call passes
     its arrays with reference counting, about 45 ns each time.
     """
-    how = "always" if inline else "never"
+    how: Literal["always", "never"] = "always" if inline else "never"
     return cast(Callable[[_F], _F], numba.njit(signature, cache=True, nogil=True, inline=how))

@@ -436,7 +436,7 @@ def _overlap(lo: float, hi: float, u: int) -> float:
 
 
 @kernel("uint8(uint8, uint8, uint8)", inline=True)
-def _noisy(x: int, m: int, bias: int) -> int:
+def _noisy(x: np.uint8, m: np.uint8, bias: np.uint8) -> np.uint8:
     """x + m - bias clipped to [0, 255], in uint8 operations (see :func:`_paint`)."""
     p = np.uint8(max(m, bias) - bias)
     q = np.uint8(bias - min(m, bias))
