@@ -14,6 +14,8 @@ __all__ = ["BgrImage", "check_bgr_image"]
 BgrImage = npt.NDArray[np.uint8]
 """An H x W x 3 uint8 image, channels in OpenCV's B, G, R order."""
 
+_UINT8 = np.dtype(np.uint8)
+
 
 def check_bgr_image(image: Any, field: str = "frame") -> BgrImage:
     """Check that ``image`` is a non-empty H x W x 3 uint8 BGR array.
@@ -29,6 +31,14 @@ def check_bgr_image(image: Any, field: str = "frame") -> BgrImage:
         FrameError: Naming ``field.type``, ``field.dtype``, ``field.shape``,
             ``field.channels`` or ``field.size`` for the first problem found.
     """
+    if (
+        type(image) is np.ndarray
+        and image.dtype is _UINT8
+        and image.ndim == 3
+        and image.shape[2] == 3
+        and image.size
+    ):
+        return image  # the common case, without the reasons below
     if not isinstance(image, np.ndarray):
         raise FrameError(f"{field}.type", "a numpy.ndarray", type(image).__name__)
     if image.dtype != np.uint8:

@@ -64,6 +64,8 @@ FOCAL_PER_WIDTH = 0.36
 #: Largest sensor noise sigma, DN. Noise is stored in a byte and clipped at
 #: +-127 DN, 4 sigma at this limit (a fraction 6e-5 of samples clipped).
 MAX_NOISE_DN = 32.0
+#: Noise-bank offsets drawn at a time (see ``FingertipRenderer._noise_offset``).
+OFFSET_BATCH = 256
 
 
 class Projection(StrEnum):
@@ -238,7 +240,9 @@ class FingertipRenderer:
         )
         self._rows = (round(cfg.band_rows[0] * h), round(cfg.band_rows[1] * h))
         self._noise = self._noise_bank()
+        self._offsets: list[int] = []
         self._w_sc_px = self.geometry.w_img(self.geometry.d_sc_mm, cfg.focal_px)
+        self._cx = cfg.centre_px
         #: Paper projection with C on the optical axis: faces from the r_img table.
         self._on_axis = cfg.projection is Projection.PAPER and abs(self.geometry.p_cx0_mm) < 1e-9
         self._pinhole_faces = (
@@ -253,8 +257,19 @@ class FingertipRenderer:
         bank, about 0.9 MB at 320 x 240) in half the cache.
         """
         other = copy.copy(self)
-        other._rng = rng
+        other._rng, other._offsets = rng, []
         return other
+
+    def _noise_offset(self) -> int:
+        """A uniform random start in the noise bank for the next frame, bytes.
+
+        Drawn from the renderer's generator in batches: one scalar draw costs
+        several microseconds in the simulator's loop, a batch of 256 about as much.
+        """
+        if not self._offsets:
+            span = self._noise.size - self._bg.size + 1
+            self._offsets = self._rng.integers(0, span, OFFSET_BATCH).tolist()[::-1]
+        return self._offsets.pop()
 
     def _lit(self, bgr: tuple[int, int, int]) -> FloatArray:
         """A colour under the configured illumination, H x W x 3, unclipped DN."""
@@ -282,10 +297,11 @@ class FingertipRenderer:
         own depth), from the exact pose (a root solve, about 1 ms). Each
         extent is (left, right), unclipped.
         """
-        f, cx = self.config.focal_px, self.config.centre_px
         if self._on_axis:
+            cx = self._cx
             half = self.geometry.r_img(d_mm) * self._w_sc_px
             return (cx - half, cx), (cx, cx + half)
+        f, cx = self.config.focal_px, self.config.centre_px
         pose = self.geometry.pose(d_mm)
         (dx, dy), (px_c, py_c) = pose.p_d, pose.p_c
         if self.config.projection is Projection.PAPER:
@@ -361,8 +377,7 @@ class FingertipRenderer:
             ModelInputError: If d_mm is outside the modelled range.
         """
         noise = self._noise
-        size = self._bg.size
-        offset = 0 if noise.size == 0 else int(self._rng.integers(0, noise.size - size + 1))
+        offset = self._noise_offset() if noise.size else 0
         half_height = self.config.face_half_height_mm
         if self._pinhole_faces and half_height is not None:
             cover = self._pinhole_cover(d_mm, half_height)[:, :, None]

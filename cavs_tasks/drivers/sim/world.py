@@ -120,7 +120,7 @@ class SimWorld:
         self.trace: list[TraceRow] | None = [] if trace else None
         self._dt = 1.0 / cfg.physics_rate_hz
         self._capacity_step = cfg.geometry.d_max_mm / (CAPACITY_TABLE_SIZE - 1)
-        self._capacity_tables: dict[float, list[float]] = {}
+        self._capacity_tables: dict[int, list[float]] = {}
         self._origin = scene.origin
 
     @property
@@ -237,12 +237,13 @@ class SimWorld:
         only two) on a uniform grid and interpolated linearly, which keeps the
         physics step cheap.
         """
-        key = round(angle_rad, 3)
+        key = int(angle_rad * 1000.0 + 0.5)  # mrad
         table = self._capacity_tables.get(key)
         if table is None:
             cfg = self.config
             grid = np.linspace(0.0, cfg.geometry.d_max_mm, CAPACITY_TABLE_SIZE)
-            table = np.asarray(friction_capacity(grid, key, cfg.friction, cfg.force_curve)).tolist()
+            capacity = friction_capacity(grid, key / 1000.0, cfg.friction, cfg.force_curve)
+            table = np.asarray(capacity).tolist()
             self._capacity_tables[key] = table
         total = 0.0
         last = len(table) - 1
