@@ -1,8 +1,9 @@
 """Simulator speed: the nominal tube sequence, rendering and perceiving both cameras at 30 Hz.
 
 Runs the scripted nominal sequence of Sec. V-C (no tree) on one core and
-reports simulated time over wall time (the issue asks for >= 200x), with a
-breakdown measured in the same run: the cost of one frame render, one
+reports simulated time over wall time (the issue asks for >= 200x), best,
+median and worst of several runs pinned to one CPU, with a breakdown measured
+in the same run: the cost of one frame render, one
 red-area detection, and one frame copy (the physical floor of touching a
 frame), so the ratio can be read against the machine's speed.
 
@@ -11,6 +12,7 @@ Run: ``.venv/bin/python -m benchmarks.bench_sim``. Never fails on time.
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 
@@ -21,6 +23,9 @@ from cavs_tasks.perception.detector import RedAreaDetector
 from cavs_tasks.plan import Planner
 from cavs_tasks.runtime.session import friction_loop_for, sim_calibration
 from cavs_tasks.scene import load_scene
+
+#: Timed runs of the whole sequence; the best is the machine's speed, the rest show its noise.
+RUNS = 7
 
 
 def _sequence() -> tuple[float, float, int, bool]:
@@ -48,9 +53,22 @@ def _per_call(fn: object, n: int = 400) -> float:
     return statistics.median(samples)
 
 
+def _one_core() -> str:
+    """Pin this process to one CPU (the issue's "on one core"); says which, or why not."""
+    try:
+        cpu = min(os.sched_getaffinity(0))
+        os.sched_setaffinity(0, {cpu})
+    except (AttributeError, OSError) as exc:  # not Linux, or not allowed
+        return f"not pinned ({exc.__class__.__name__})"
+    return f"pinned to CPU {cpu}"
+
+
 def main() -> None:
-    runs = [_sequence() for _ in range(3)]
+    pinned = _one_core()
+    _sequence()  # warm up: imports, compiled kernels, capacity tables
+    runs = [_sequence() for _ in range(RUNS)]
     sim, wall, frames, ok = min(runs, key=lambda r: r[1])
+    ratios = sorted(r[0] / r[1] for r in runs)
     world = SimWorld(load_scene(), SimConfig())
     cameras = world.cameras
     frame = cameras.calibration_frame(Finger.LEFT, 2.0).image
@@ -62,10 +80,13 @@ def main() -> None:
     frames_per_sim_s = frames / sim
     print("simulator, nominal tube sequence (render + perception at 30 Hz on both fingers)")
     print(
-        f"  sim time {sim:.1f} s, wall {wall:.3f} s (best of 3), frames used {frames}, "
-        f"referee success {ok}"
+        f"  sim time {sim:.1f} s, wall {wall:.3f} s (best of {RUNS}, {pinned}), "
+        f"frames used {frames}, referee success {ok}"
     )
-    print(f"  speed: {sim / wall:.0f}x real time (target >= 200x)")
+    print(
+        f"  speed: {sim / wall:.0f}x real time (target >= 200x); "
+        f"median of {RUNS} {statistics.median(ratios):.0f}x, worst {ratios[0]:.0f}x"
+    )
     print(
         f"  per 320x240 frame: render {t_render * 1e6:.1f} us, detect {t_detect * 1e6:.1f} us, "
         f"copy {t_copy * 1e6:.1f} us (render+detect = "
@@ -74,8 +95,9 @@ def main() -> None:
     share = frames_per_sim_s * (t_render + t_detect) / per_sim_s
     print(f"  rendering and perception take {share:.0%} of the wall time")
     print(
-        f"RESULT sim realtime_ratio={sim / wall:.1f} render_us={t_render * 1e6:.1f} "
-        f"detect_us={t_detect * 1e6:.1f} copy_us={t_copy * 1e6:.1f} success={ok}"
+        f"RESULT sim realtime_ratio={sim / wall:.1f} median_ratio={statistics.median(ratios):.1f} "
+        f"render_us={t_render * 1e6:.1f} detect_us={t_detect * 1e6:.1f} "
+        f"copy_us={t_copy * 1e6:.1f} success={ok}"
     )
 
 
