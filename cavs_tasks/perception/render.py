@@ -558,8 +558,8 @@ def _compose(
                 for i in range(count):
                     j = i0 + i
                     out[j] = r[j]
-            else:
-                for i in range(count):
-                    j = i0 + i
+            else:  # one blended column: three bytes, a loop LLVM unrolls
+                for ch in range(3):
+                    j = i0 + np.uint64(ch)
                     x = np.uint8(b[j] + c * (np.float64(r[j]) - b[j]) + 0.5)
                     out[j] = _noisy(x, bank[j], bias) if noisy else x

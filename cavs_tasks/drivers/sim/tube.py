@@ -48,7 +48,9 @@ Vec = tuple[float, float]
 SET_DOWN_HEIGHT_M = 0.003
 #: Smallest piece of material a segment may keep, m (avoids dividing by zero).
 MIN_PIECE_M = 1e-4
-_BISECT = 48
+#: Bisection steps of the slip and capstan solves: 2^-36 of the tube's 0.32 m
+#: is 5 pm, far below anything the model resolves.
+_BISECT = 36
 
 
 @dataclass(frozen=True)
@@ -101,6 +103,7 @@ class TubeModel:
     events: list[TubeEvent] = field(default_factory=list)
     _lying: list[tuple[Vec, float]] = field(default_factory=list)
     _grip: Vec = (0.0, 0.0)
+    _eye: float = 0.0  # _eye_span of _grip, m
     _z: float = 0.0
     _end_dir: Vec = (1.0, 0.0)
 
@@ -186,6 +189,7 @@ class TubeModel:
         moved = (grip_xy[0] - self._grip[0], grip_xy[1] - self._grip[1])
         dz = z - self._z
         self._grip, self._z = grip_xy, z
+        self._eye = self._eye_span(grip_xy)
         ph = self.physics
         ea = ph.axial_stiffness_n
         if self.hook_a_on:
@@ -276,7 +280,7 @@ class TubeModel:
         if not self.hook_b_on:
             return drag
         m = self.length - s_g
-        return ea * max(0.0, self._eye_span(self._grip) - m) / m
+        return ea * max(0.0, self._eye - m) / m
 
     def _eye_span(self, xy: Vec) -> float:
         """Distance from ``xy`` to where hook B's eye bears on pin B, m.
@@ -288,8 +292,22 @@ class TubeModel:
         return max(0.0, span - self.physics.hook_tolerance_m)
 
     def _net(self, s: float, ea: float, drag: float) -> float:
-        """Net pull on the held point if the fingers held material point ``s``, N (toward A > 0)."""
-        return self._finger_tension(s, ea) - self._tail_tension(s, ea, drag)
+        """Net pull on the held point if the fingers held material point ``s``, N (toward A > 0).
+
+        :meth:`_finger_tension` minus :meth:`_tail_tension`, written out: the
+        slip solve evaluates it dozens of times a step.
+        """
+        if not self.hook_a_on:
+            pull = 0.0
+        elif self.sigma == 0:
+            pull = ea * max(0.0, self._route_len - s) / s
+        else:
+            b = s - self.a
+            pull = ea * max(0.0, (self._route_len - self._anchor_len) - b) / b
+        if not self.hook_b_on:
+            return pull - drag
+        m = self.length - s
+        return pull - ea * max(0.0, self._eye - m) / m
 
     def _slip_grip(self, t: float, capacity: float, ea: float, drag: float) -> None:
         """Let the tube slip through the fingers until the net pull is within their capacity."""
