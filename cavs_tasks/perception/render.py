@@ -27,14 +27,16 @@ so :meth:`FingertipRenderer.true_red_area` is the exact area in px.
 
 Speed (the simulator renders two frames per 30 Hz tick): the background and
 the fully red image are prepared once per renderer (illumination included).
-A frame is painted by one compiled kernel: a copy of the background, the red
-columns copied over it row by row, the few edge columns blended, and noise
-added in one saturating pass from a random offset into a bank of Gaussian
-noise drawn once (one byte a sample, so noise is clipped at +-127 DN and
-sigma is limited to 32 DN). Consecutive frames therefore share noise values
-at shifted positions; each pixel's noise is still N(0, sigma) (rounded to
-integer DN). About 25 us a 320 x 240 frame, 4-5 frame copies
-(``benchmarks/bench_sim.py``).
+A frame is painted by one compiled kernel in about a frame and a half of
+memory traffic: the background plus its noise in one saturating pass, then
+each row's red runs over it with the same noise bytes, the few edge columns
+blended. The noise comes from a random offset into a bank of Gaussian noise
+drawn once (one byte a sample, so it is clipped at +-127 DN and sigma is
+limited to 32 DN); consecutive frames share noise values at shifted
+positions, and each pixel's noise is still N(0, sigma) rounded to integer
+DN. :meth:`FingertipRenderer.twin` gives a second camera the same images
+and bank with its own offsets. About 20-25 us a 320 x 240 frame, 4-5 frame
+copies (``benchmarks/bench_sim.py``).
 """
 
 from __future__ import annotations
