@@ -359,8 +359,9 @@ def _lerp(xs: list[float], ys: list[float], x: float) -> float:
         return ys[0]
     if j >= len(xs):
         return ys[-1]
-    x0, x1 = xs[j - 1], xs[j]
-    return ys[j - 1] + (x - x0) * (ys[j] - ys[j - 1]) / (x1 - x0)
+    # numpy's own arithmetic, so a scalar and an array give the same bits.
+    slope = (ys[j] - ys[j - 1]) / (xs[j] - xs[j - 1])
+    return slope * (x - xs[j - 1]) + ys[j - 1]
 
 
 def _check_scalar(value: float, name: str, lo: float, hi: float, unit: str) -> None:

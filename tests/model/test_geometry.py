@@ -420,3 +420,17 @@ def test_scaled_cavs_has_the_same_r_img_at_scaled_deformation(scale: float, d: f
         d_max_mm=base.d_max_mm * scale,
     )
     assert scaled.r_img(min(d * scale, scaled.d_max_mm)) == pytest.approx(base.r_img(d), abs=1e-7)
+
+
+@pytest.mark.parametrize("form", list(Eq9Form))
+def test_scalar_lookups_give_the_array_path_bits(form: Eq9Form) -> None:
+    # The scalar path (bisect on lists, for per-frame callers) must not drift from
+    # np.interp: at random points, at every table node and at the ends.
+    geometry = GEOMETRIES[form]
+    table_d = geometry._table.d
+    d = np.concatenate([np.random.default_rng(1).uniform(0.0, geometry.d_max_mm, 20_000), table_d])
+    r = geometry.r_img(d)
+    assert np.array_equal(r, [geometry.r_img(float(x)) for x in d])
+    inside = r[r <= 1.3]
+    back = geometry.deformation(inside)
+    assert np.array_equal(back, [geometry.deformation(float(x)) for x in inside])
