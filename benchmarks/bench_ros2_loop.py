@@ -4,10 +4,11 @@ Starts ``sim-node`` in real time (its own process, an isolated localhost
 domain), runs the tube routine over DDS with ``cavs-tasks``' ROS 2 backend,
 and records, for every frame the loop acts on, its age when the loop took it
 (frame stamp to loop step, on the ROS clock). The baseline, in the same run,
-is the loop looking for frames once a camera period; the candidate looks
-8 times a period (what ``cavs-tasks run --backend ros2`` does). About two
-minutes; never fails on time. The issue's goal: >= 99.9 % of frames used and
-p99 <= 5 ms.
+is the loop looking for frames once a camera period; the candidates look
+8 times a period, without and with the run's wait ending when a frame
+arrives (``cameras.wake_on_frames``; the last is what ``cavs-tasks run
+--backend ros2`` does). About three minutes; never fails on time. The
+issue's goal: >= 99.9 % of frames used and p99 <= 5 ms.
 
 Run: ``.venv/bin/python -m benchmarks.bench_ros2_loop [--size 320x240]``.
 """
@@ -29,7 +30,7 @@ import numpy as np
 from cavs_tasks.drivers.base import FINGERS
 
 
-def _run(oversample: int, size: str, domain: int) -> dict[str, float]:
+def _run(oversample: int, wake: bool, size: str, domain: int) -> dict[str, float]:
     from cavs_tasks.drivers.ros2.commands import ros2_runner
     from cavs_tasks.runtime.runner import RunSettings
 
@@ -45,7 +46,7 @@ def _run(oversample: int, size: str, domain: int) -> dict[str, float]:
             tree_file=None,
             scene_file=None,
             controller="model",
-            config_file=None,
+            config_file=_config(wake),
             manual=False,
             record=False,
             on_tick=None,
@@ -82,29 +83,45 @@ def _run(oversample: int, size: str, domain: int) -> dict[str, float]:
     }
 
 
+def _config(wake: bool) -> str:
+    """A ROS 2 config file that sets ``cameras.wake_on_frames`` (in the working directory)."""
+    path = Path(f"wake_{'on' if wake else 'off'}.yaml")
+    path.write_text(f"cameras:\n  wake_on_frames: {'true' if wake else 'false'}\n")
+    return str(path)
+
+
+#: (looks a camera period, wait ends on a frame, label); the first is the baseline.
+VARIANTS = (
+    (1, False, "look 1x a period (baseline)"),
+    (8, False, "look 8x a period"),
+    (8, True, "look 8x, wake on frames"),
+)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", default="320x240", help="camera size, e.g. 640x480")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         os.chdir(Path(tmp))
-        domain = random.randint(120, 230)
-        base = _run(1, args.size, domain)
-        fast = _run(8, args.size, domain + 1 if domain < 230 else 120)
+        domain = random.randint(120, 228)
+        results = [
+            _run(looks, wake, args.size, domain + i) for i, (looks, wake, _) in enumerate(VARIANTS)
+        ]
     print(f"ROS 2 end to end, {args.size}, two cameras at 30 Hz, real time")
-    for name, r in (("look 1x a period (baseline)", base), ("look 8x a period", fast)):
+    base = results[0]
+    for (_, _, name), r in zip(VARIANTS, results, strict=True):
         print(
             f"  {name:<28} success {bool(r['ok'])}  delivered {r['delivered']:.1%}  "
-            f"used {r['used']:.1%}  stamp->step p50 {r['p50']:.1f} ms  p99 {r['p99']:.1f} ms"
+            f"used {r['used']:.1%}  stamp->step p50 {r['p50']:.1f} ms  p99 {r['p99']:.1f} ms  "
+            f"(p99 {r['p99'] / base['p99']:.2f}x baseline)"
         )
+    shipped = results[-1]
+    print("  goal: >= 99.9 % used, p99 <= 5 ms")
     print(
-        f"  p50 ratio {fast['p50'] / base['p50']:.2f}, p99 ratio {fast['p99'] / base['p99']:.2f} "
-        "(goal: >= 99.9 % used, p99 <= 5 ms)"
-    )
-    print(
-        f"RESULT ros2_loop size={args.size} used={fast['used']:.4f} p50_ms={fast['p50']:.2f} "
-        f"p99_ms={fast['p99']:.2f} baseline_p50_ms={base['p50']:.2f} "
-        f"baseline_p99_ms={base['p99']:.2f}"
+        f"RESULT ros2_loop size={args.size} used={shipped['used']:.4f} "
+        f"p50_ms={shipped['p50']:.2f} p99_ms={shipped['p99']:.2f} "
+        f"baseline_p50_ms={base['p50']:.2f} baseline_p99_ms={base['p99']:.2f}"
     )
 
 

@@ -41,7 +41,11 @@ class Backend(Protocol):
         ...
 
     def advance_to(self, t: float) -> None:
-        """Let time pass until the robot's clock reads ``t`` (sim: step; robot: sleep)."""
+        """Let time pass until the robot's clock reads ``t`` (sim: step; robot: wait).
+
+        A robot backend may return earlier, when a new camera frame arrives;
+        the runner then steps the friction loop at once.
+        """
         ...
 
     def verdict(self) -> Verdict | None:
@@ -174,11 +178,15 @@ class Runner:
         ticks, stopped = 0, ""
         try:
             while True:
-                self.backend.advance_to(min(next_ctrl, next_tick))
+                target = min(next_ctrl, next_tick)
+                self.backend.advance_to(target)
                 now = clock.now()
-                if now + 1e-9 >= next_ctrl:
+                # A robot backend may end the wait early, on a new frame: step on it now.
+                woken = now + 1e-9 < target
+                if woken or now + 1e-9 >= next_ctrl:
                     self.loop.step()
-                    next_ctrl += ctrl_period
+                    if not woken:
+                        next_ctrl += ctrl_period
                     if self.loop.fault is not None:
                         stopped = self.loop.fault.reason
                         break

@@ -478,6 +478,35 @@ def test_advance_to_sleeps_until_the_system_clock_reads_t(make_backend: Any) -> 
     assert 0.14 <= time.monotonic() - started < 0.5
 
 
+@pytest.mark.parametrize("wake", [True, False])
+def test_a_frame_ends_the_wait_only_with_wake_on_frames(
+    make_backend: Any, peer: Any, wake: bool
+) -> None:
+    backend, config = make_backend({"cameras": {"wake_on_frames": wake}})
+    topic = config.topics.per_finger("image", Finger.RIGHT)
+    pub = peer.node.create_publisher(Image, topic, qos_profile("reliable"))
+    assert wait_for(lambda: pub.get_subscription_count() > 0, 10.0)
+    frame = image_to_msg(np.zeros((4, 4, 3), np.uint8), 1.0, "fingertip_right")
+    backend.advance_to(backend.clock.now() + 0.01)  # settle what the backend has seen
+    timer = threading.Timer(0.2, pub.publish, [frame])
+    timer.start()
+    started = time.monotonic()
+    backend.advance_to(backend.clock.now() + 1.0)
+    waited = time.monotonic() - started
+    timer.join()
+    assert backend.cameras.stats(Finger.RIGHT).accepted == 1
+    if wake:
+        assert 0.19 <= waited < 0.6  # ended by the frame, not by the clock
+        # A frame that came since the last wait ended ends the next one at once.
+        pub.publish(frame)
+        assert wait_for(lambda: backend.cameras.stats(Finger.RIGHT).accepted == 2, 5.0)
+        started = time.monotonic()
+        backend.advance_to(backend.clock.now() + 1.0)
+        assert time.monotonic() - started < 0.1
+    else:
+        assert waited >= 0.99
+
+
 def test_sim_time_follows_clock_and_keeps_passing_when_it_stops(
     make_backend: Any, peer: Any
 ) -> None:

@@ -63,6 +63,10 @@ CLOCK_MISMATCH_S = 60.0
 #: Poll period of the start-up wait, s (start-up only; the run never polls DDS).
 _READY_POLL_S = 0.01
 
+#: Longest single wait for a frame in sim time, s (wall): a /clock message may move
+#: sim time on faster than the wall, so the clock is read again this often.
+_SIM_WAKE_SLICE_S = 0.005
+
 
 class Ros2Backend:
     """The ROS 2 robot (or sim-node) as the runner's backend.
@@ -88,6 +92,7 @@ class Ros2Backend:
             self.session.close()
             raise
         self._loop: FrictionModeLoop | None = None
+        self._frames_seen = 0
         self._robot = Robot(
             arm=self.arm, gripper=self.gripper, cameras=self.cameras, clock=self.clock
         )
@@ -155,9 +160,22 @@ class Ros2Backend:
         return self._robot
 
     def advance_to(self, t: float) -> None:
-        """Sleep until the robot's clock reads ``t``, s (turning a stop request into a fault)."""
+        """Wait until the robot's clock reads ``t``, s, or (``wake_on_frames``) a frame arrives.
+
+        A stop request is turned into a fault first. Returning early on a frame
+        lets the runner step the friction loop on it at once; a frame that
+        came since the last return ends the wait at once, so none is missed.
+        """
         self._apply_stop_request()
-        self.clock.sleep_until(t)
+        if not self.config.wake_on_frames:
+            self.clock.sleep_until(t)
+            return
+        sim_time = self.clock.use_sim_time
+        while (remaining := t - self.clock.now()) > 0.0:
+            wait = min(remaining, _SIM_WAKE_SLICE_S) if sim_time else remaining
+            if self.cameras.wait_for_frame(self._frames_seen, wait):
+                break
+        self._frames_seen = self.cameras.accepted()
 
     def verdict(self) -> Verdict | None:
         """sim-node's verdict, or None without a referee (or if it does not answer).

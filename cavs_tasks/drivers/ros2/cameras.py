@@ -56,9 +56,10 @@ class CameraStats:
 class _Camera:
     """The newest frame of one camera, and its counters, behind one lock."""
 
-    def __init__(self, topic: str, window_s: float) -> None:
+    def __init__(self, topic: str, window_s: float, arrival: threading.Condition) -> None:
         self.topic = topic
         self.lock = threading.Lock()
+        self._arrival = arrival
         self.frame: Frame | None = None
         self.accepted = 0
         self.rejected = 0
@@ -73,6 +74,8 @@ class _Camera:
             self.accepted += 1
             self.arrivals.append(now)
             self._prune(now)
+        with self._arrival:
+            self._arrival.notify_all()
 
     def reject(self, reason: str) -> None:
         with self.lock:
@@ -120,7 +123,8 @@ class Ros2Cameras:
         window_s: float = 2.0,
     ) -> None:
         self._rate_hz = rate_hz
-        self._cameras = {f: _Camera(topics[f], window_s) for f in FINGERS}
+        self._arrival = threading.Condition()
+        self._cameras = {f: _Camera(topics[f], window_s, self._arrival) for f in FINGERS}
         for f in FINGERS:
             topic = topics[f]
             if decode == "cdr":
@@ -167,6 +171,19 @@ class Ros2Cameras:
         camera = self._cameras[finger]
         with camera.lock:
             return camera.frame
+
+    def accepted(self) -> int:
+        """Frames accepted so far, both cameras together."""
+        return sum(camera.accepted for camera in self._cameras.values())
+
+    def wait_for_frame(self, after: int, timeout_s: float) -> bool:
+        """Wait until more than ``after`` frames have been accepted, at most ``timeout_s`` (wall).
+
+        Returns:
+            True if a frame came (``accepted() > after``), False on the time-out.
+        """
+        with self._arrival:
+            return self._arrival.wait_for(lambda: self.accepted() > after, timeout=timeout_s)
 
     def topic(self, finger: Finger) -> str:
         """The image topic of ``finger``'s camera."""

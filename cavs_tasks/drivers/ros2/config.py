@@ -321,6 +321,7 @@ class Ros2Config:
     image_decode: str
     settled_frames: bool
     settle_timeout_s: float
+    wake_on_frames: bool
     arm: ArmSettings
     gripper: GripperJoints
     reporting: ReportingSettings
@@ -468,6 +469,7 @@ def _parse(data: Mapping[str, Any], base_dir: Path) -> Ros2Config:
         image_decode=cameras.text("decode", IMAGE_DECODES),
         settled_frames=cameras.flag("settled_frames"),
         settle_timeout_s=cameras.number("settle_timeout_s", 0.0, 10.0),
+        wake_on_frames=cameras.flag("wake_on_frames"),
         arm=_arm(root.sub("arm")),
         gripper=_gripper(root.sub("gripper")),
         reporting=ReportingSettings(

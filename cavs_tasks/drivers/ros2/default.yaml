@@ -59,6 +59,8 @@ cameras:
                                # twice
   settle_timeout_s: 0.1        # ... or this long after the command, whichever comes first (not
                                # in the paper: three frames, three times a 1 mm step at 30 mm/s)
+  wake_on_frames: true         # a run's wait ends when a new frame arrives, so the friction loop
+                               # steps on it at once instead of at its next look
 
 arm:
   command: joint_trajectory    # joint_trajectory (UR IK, nearest solution) or cartesian

@@ -1,0 +1,82 @@
+"""The runner's pacing: the friction loop on its beat, and at once when a backend wakes early."""
+
+from __future__ import annotations
+
+import py_trees
+import pytest
+
+from cavs_tasks.drivers.base import Robot
+from cavs_tasks.drivers.sim.referee import Verdict
+from cavs_tasks.plan import Planner
+from cavs_tasks.runtime.runner import Runner, RunSettings
+from cavs_tasks.scene import load_scene
+from cavs_tasks.testing import ManualClock, make_robot
+
+
+class _Loop:
+    """Stands in for the friction loop: records the clock at every step."""
+
+    def __init__(self, clock: ManualClock) -> None:
+        self.clock = clock
+        self.steps: list[float] = []
+        self.fault = None
+        self.frames_used = 0
+
+    def step(self) -> None:
+        self.steps.append(self.clock.now())
+
+    def hold(self) -> None:
+        """Nothing to hold."""
+
+
+class _Backend:
+    """A robot backend whose waits end early at the given frame arrival times, s."""
+
+    def __init__(self, robot: Robot, clock: ManualClock, arrivals: list[float]) -> None:
+        self._robot, self.clock, self.arrivals = robot, clock, sorted(arrivals)
+
+    @property
+    def robot(self) -> Robot:
+        return self._robot
+
+    def advance_to(self, t: float) -> None:
+        now = self.clock.now()
+        early = [a for a in self.arrivals if now < a < t]
+        self.clock.advance((early[0] if early else t) - now)
+
+    def verdict(self) -> Verdict | None:
+        return None
+
+
+def _run(arrivals: list[float]) -> list[float]:
+    clock = ManualClock()
+    robot = make_robot(clock=clock)
+    loop = _Loop(clock)
+    tree = py_trees.behaviours.TickCounter(
+        name="Ticks", duration=3, completion_status=py_trees.common.Status.SUCCESS
+    )
+    runner = Runner(
+        tree,
+        _Backend(robot, clock, arrivals),
+        loop,  # type: ignore[arg-type]
+        Planner(load_scene()),
+        settings=RunSettings(settle_s=0.0),
+    )
+    result = runner.run()
+    assert result.tree_status == "SUCCESS"
+    return loop.steps
+
+
+def test_the_loop_steps_on_its_beat_without_early_wakes() -> None:
+    steps = _run([])
+    # 30 Hz beat from t = 0 while the tree ticks at 10 Hz for four ticks (0.3 s).
+    assert steps == pytest.approx([k / 30 for k in range(len(steps))])
+    assert len(steps) == 10
+
+
+def test_an_early_wake_steps_the_loop_at_once_and_keeps_the_beat() -> None:
+    arrivals = [0.0101, 0.0502, 0.2003]
+    steps = _run(arrivals)
+    beat = [s for s in steps if s not in arrivals]
+    assert [s for s in steps if s in arrivals] == arrivals  # each arrival stepped at once
+    assert beat == pytest.approx([k / 30 for k in range(len(beat))])  # the beat is unchanged
