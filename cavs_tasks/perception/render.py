@@ -27,10 +27,13 @@ so :meth:`FingertipRenderer.true_red_area` is the exact area in px.
 
 Speed (the simulator renders two frames per 30 Hz tick): the background and
 the fully red image are prepared once per renderer (illumination included).
-A frame is painted by one compiled kernel in about a frame and a half of
+In the paper projection without highlights (the simulator's cameras) a
+frame is painted by one compiled kernel in about a frame and a half of
 memory traffic: the background plus its noise in one saturating pass, then
 each row's red runs over it with the same noise bytes, the few edge columns
-blended. The noise comes from a random offset into a bank of Gaussian noise
+blended. Highlights are blended in numpy between painting and noise, and
+pinhole frames with finite faces are composed in numpy; both then get the
+noise from a second kernel. The noise comes from a random offset into a bank of Gaussian noise
 drawn once (one byte a sample, so it is clipped at +-127 DN and sigma is
 limited to 32 DN); consecutive frames share noise values at shifted
 positions, and each pixel's noise is still N(0, sigma) rounded to integer
@@ -64,7 +67,7 @@ FloatArray = npt.NDArray[np.float64]
 #: they fill a good part of the image without leaving it.
 FOCAL_PER_WIDTH = 0.36
 #: Largest sensor noise sigma, DN. Noise is stored in a byte and clipped at
-#: +-127 DN, 4 sigma at this limit (a fraction 6e-5 of samples clipped).
+#: +-127 DN, 4 sigma at this limit (a fraction 7e-5 of samples clipped).
 MAX_NOISE_DN = 32.0
 #: Noise-bank offsets drawn at a time (see ``FingertipRenderer._noise_offset``).
 OFFSET_BATCH = 256
@@ -116,9 +119,10 @@ class RenderConfig:
         highlight_sigma_px: Gaussian radius of a highlight, px.
         highlight_peak: Blend weight of the highlight colour at its centre.
         noise_bank_frames: Frames' worth of noise drawn once per renderer
-            (plus one). Default 1: the two simulated cameras' banks (0.5 MB
-            each) then stay in a 2 MB L2 cache; with 4, bench_sim ran about
-            20 % slower.
+            (plus one). Default 1: a bank of two frames (0.23 MB at 320 x 240,
+            one byte a sample), which with the images stays in a 2 MB L2
+            cache; with 4 and a bank per camera, bench_sim ran about 20 %
+            slower.
         seed: Seed of the renderer's numpy Generator.
 
     Raises:
@@ -232,7 +236,6 @@ class FingertipRenderer:
         self._red_f = self._lit(cfg.red_bgr)
         self._bg = _to_u8(self._bg_f)
         self._red = _to_u8(self._red_f)
-        self._shape = (h, w, 3)
         self._hl = np.asarray(cfg.highlight_bgr, dtype=np.float64)
         k = math.ceil(3 * cfg.highlight_sigma_px)
         r2 = np.arange(-k, k + 1, dtype=np.float64) ** 2
@@ -256,7 +259,12 @@ class FingertipRenderer:
 
         It draws its noise offsets (and highlights) from ``rng``, so its
         frames differ; sharing keeps two cameras' working set (images and
-        bank, about 0.9 MB at 320 x 240) in half the cache.
+        bank) in half the cache. The two cameras' noise then comes from
+        windows of one bank: the frames' noise sums are correlated, but the
+        red-area errors are not measurably (over 3000 frame pairs at
+        d = 1.7 mm and 3 DN: correlation +0.003 between the twins, +0.035
+        between consecutive frames, against +0.003 / -0.009 with separate
+        five-frame banks; 95 % band for zero +-0.036).
         """
         other = copy.copy(self)
         other._rng, other._offsets = rng, []
@@ -460,6 +468,13 @@ def _noisy(x: np.uint8, m: np.uint8, bias: np.uint8) -> np.uint8:
     return np.uint8(max(np.uint8(min(x, np.uint8(255 - p)) + p), q) - q)
 
 
+@kernel("void(int64, int64, int64)", inline=True)
+def _check_window(bank: int, offset: int, size: int) -> None:
+    """Refuse a noise window outside the bank (the kernels do not check their indices)."""
+    if offset < 0 or offset + size > bank:
+        raise ValueError("noise offset: a window inside the noise bank")
+
+
 @kernel(f"void(uint8[::1], {_BYTES}, {_BYTES})", inline=True)
 def _paint(
     out: npt.NDArray[np.uint8], src: npt.NDArray[np.uint8], noise: npt.NDArray[np.uint8]
@@ -489,6 +504,7 @@ def _add_noise(frame: BgrImage, noise: npt.NDArray[np.uint8], offset: int) -> No
     """Add the noise bank from ``offset`` to the frame, saturating (no-op if empty)."""
     if noise.size > 0:
         out = frame.reshape(-1)
+        _check_window(noise.size, offset, out.size)
         _paint(out, out, noise[offset : offset + out.size])
 
 
@@ -538,6 +554,8 @@ def _compose(
     starts[n] = w
     out, b, r = frame.reshape(-1), bg.reshape(-1), red.reshape(-1)
     noisy = noise.size > 0
+    if noisy:
+        _check_window(noise.size, offset, out.size)
     bank = noise[offset : offset + out.size] if noisy else noise
     _paint(out, b, bank)
     row = 3 * w

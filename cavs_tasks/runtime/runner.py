@@ -208,7 +208,9 @@ class Runner:
         if stopped or self.root.status is Status.FAILURE:
             self.safe_stop()
         if not stopped:
-            self.backend.advance_to(clock.now() + self.settings.settle_s)
+            end = clock.now() + self.settings.settle_s
+            while clock.now() + 1e-9 < end:  # a wait that ends on a frame is resumed
+                self.backend.advance_to(end)
         return self._result(stopped, ticks, time.perf_counter() - wall0, clock.now() - t0)
 
     def safe_stop(self) -> None:

@@ -149,6 +149,7 @@ def test_deformation_outside_the_model_is_rejected() -> None:
         ({"face_half_height_mm": 0.0}, "render.face_half_height_mm"),
         ({"red_bgr": (0, 0, 300)}, "render.red_bgr"),
         ({"noise_sigma_dn": -1.0}, "render.noise_sigma_dn"),
+        ({"noise_sigma_dn": 32.5}, "render.noise_sigma_dn"),  # one byte a sample: +-127 DN
         ({"gain": 0.0}, "render.gain"),
         ({"gradient": (3.0, 0.0)}, "render.gradient"),
         ({"highlights": -1}, "render.highlights"),
@@ -168,17 +169,13 @@ def test_gradient_that_turns_the_light_off_is_rejected() -> None:
 
 
 def _reference_frame(r: FingertipRenderer, d: float) -> np.ndarray:
-    """A paper-projection frame without noise in plain numpy: cover x (red - bg) over the band."""
+    """A paper-projection frame without noise in plain numpy: cover x (red - bg) over the band.
+
+    The cover is the renderer's own exact-area path (``_column_cover``, the
+    union of the faces by interval merging), independent of the kernel's.
+    """
     cfg = r.config
-    edges = np.arange(cfg.width_px + 1, dtype=np.float64)
-    cover = np.zeros(cfg.width_px)
-    for lo, hi in r.face_columns(d):
-        cover += np.clip(np.minimum(hi, edges[1:]) - np.maximum(lo, edges[:-1]), 0.0, 1.0)
-    # Faces that overlap are counted once: the union, not the sum.
-    (a0, a1), (b0, b1) = r.face_columns(d)
-    lo_x, hi_x = max(a0, b0), min(a1, b1)
-    if hi_x > lo_x:
-        cover -= np.clip(np.minimum(hi_x, edges[1:]) - np.maximum(lo_x, edges[:-1]), 0.0, 1.0)
+    cover = r._column_cover(d)
     rows = np.zeros(cfg.height_px)
     r0, r1 = round(cfg.band_rows[0] * cfg.height_px), round(cfg.band_rows[1] * cfg.height_px)
     rows[r0:r1] = 1.0
@@ -213,7 +210,8 @@ def test_noise_is_added_with_saturation_and_its_sigma() -> None:
     clean = FingertipRenderer(RenderConfig(noise_sigma_dn=0.0)).render(2.0)
     noisy = FingertipRenderer(RenderConfig(noise_sigma_dn=sigma)).render(2.0)
     diff = noisy.astype(int) - clean
-    # Channels far from 0 and 255 (bg 115..150, red 40..185) see the noise unclipped.
+    # Channels well inside [0, 255] (bg 115..150, red 40..185): at 20 DN only the
+    # red face's 40 DN channel clips, about 2 % of its samples.
     assert diff.mean() == pytest.approx(0.0, abs=0.2)
     assert diff.std() == pytest.approx(sigma, rel=0.02)
     # Red at gain 1.7 is 314 DN, 255 in the clean frame: noise must saturate there, not wrap.
@@ -235,3 +233,19 @@ def test_a_twin_shares_the_camera_but_draws_its_own_noise() -> None:
     assert np.array_equal(b, again.render(2.0))  # but seeded: the same twin frames
     clean = FingertipRenderer(RenderConfig(noise_sigma_dn=0.0, seed=3)).render(2.0)
     assert abs((b.astype(int) - clean).std() - 4.0) < 0.2
+    assert twin._noise is first._noise  # one bank in memory
+
+
+def test_twin_cameras_red_area_errors_are_not_correlated() -> None:
+    # One bank, two cameras: the frames' noise comes from windows of the same bytes.
+    # What the loop sees, the red-area error, must still be independent between the
+    # twins and between consecutive frames (|r| < 0.1; 0.036 is the 95 % band of zero).
+    first = FingertipRenderer(RenderConfig(noise_sigma_dn=3.0), rng=np.random.default_rng([0, 0]))
+    twin = first.twin(np.random.default_rng([0, 1]))
+    detector = RedAreaDetector()
+    true = first.true_red_area(1.7)
+    left = np.array([detector.red_area(first.render(1.7)) - true for _ in range(1500)])
+    right = np.array([detector.red_area(twin.render(1.7)) - true for _ in range(1500)])
+    assert left.std() > 0.3 and right.std() > 0.3  # there is noise to correlate
+    assert abs(np.corrcoef(left, right)[0, 1]) < 0.1
+    assert abs(np.corrcoef(left[:-1], left[1:])[0, 1]) < 0.1

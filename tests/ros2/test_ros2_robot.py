@@ -533,6 +533,22 @@ def test_sim_time_follows_clock_and_keeps_passing_when_it_stops(
     assert 0.29 <= time.monotonic() - started < 0.8
 
 
+def test_in_sim_time_a_clock_message_past_t_ends_the_wait(make_backend: Any, peer: Any) -> None:
+    backend, config = make_backend({"clock": {"use_sim_time": True}})
+    pub = peer.node.create_publisher(Clock, config.clock.topic, qos_profile("reliable"))
+    assert wait_for(lambda: pub.get_subscription_count() > 0, 10.0)
+    pub.publish(Clock(clock=time_to_msg(10.0)))
+    assert wait_for(lambda: backend.clock.has_time, 5.0)
+    # The wait is for 30 s of sim time; a /clock message 0.1 s in moves time past it.
+    timer = threading.Timer(0.1, pub.publish, [Clock(clock=time_to_msg(60.0))])
+    timer.start()
+    started = time.monotonic()
+    backend.advance_to(40.0)
+    timer.join()
+    assert backend.clock.now() >= 40.0
+    assert time.monotonic() - started < 1.0
+
+
 # -- calibration records -------------------------------------------------------------------
 
 

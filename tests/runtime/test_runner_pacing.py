@@ -48,7 +48,7 @@ class _Backend:
         return None
 
 
-def _run(arrivals: list[float]) -> list[float]:
+def _run(arrivals: list[float], settle_s: float = 0.0) -> tuple[list[float], float]:
     clock = ManualClock()
     robot = make_robot(clock=clock)
     loop = _Loop(clock)
@@ -60,15 +60,15 @@ def _run(arrivals: list[float]) -> list[float]:
         _Backend(robot, clock, arrivals),
         loop,  # type: ignore[arg-type]
         Planner(load_scene()),
-        settings=RunSettings(settle_s=0.0),
+        settings=RunSettings(settle_s=settle_s),
     )
     result = runner.run()
     assert result.tree_status == "SUCCESS"
-    return loop.steps
+    return loop.steps, result.sim_time_s
 
 
 def test_the_loop_steps_on_its_beat_without_early_wakes() -> None:
-    steps = _run([])
+    steps, _ = _run([])
     # 30 Hz beat from t = 0 while the tree ticks at 10 Hz for four ticks (0.3 s).
     assert steps == pytest.approx([k / 30 for k in range(len(steps))])
     assert len(steps) == 10
@@ -76,7 +76,14 @@ def test_the_loop_steps_on_its_beat_without_early_wakes() -> None:
 
 def test_an_early_wake_steps_the_loop_at_once_and_keeps_the_beat() -> None:
     arrivals = [0.0101, 0.0502, 0.2003]
-    steps = _run(arrivals)
+    steps, _ = _run(arrivals)
     beat = [s for s in steps if s not in arrivals]
     assert [s for s in steps if s in arrivals] == arrivals  # each arrival stepped at once
     assert beat == pytest.approx([k / 30 for k in range(len(beat))])  # the beat is unchanged
+
+
+def test_the_settle_time_passes_in_full_though_frames_end_waits_early() -> None:
+    # Frames every 10 ms after the tree ends (at 0.3 s): the referee still waits 0.5 s.
+    arrivals = [0.3 + 0.01 * k for k in range(1, 100)]
+    _, elapsed = _run(arrivals, settle_s=0.5)
+    assert elapsed == pytest.approx(0.3 + 0.5)

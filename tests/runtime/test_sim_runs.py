@@ -6,7 +6,6 @@ import json
 import re
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from cavs_tasks.drivers.base import FINGERS, MotionState
@@ -76,7 +75,7 @@ def test_the_tree_success_is_not_enough_when_the_referee_fails() -> None:
     # The world's pin B sits 6 mm from where the scene (and so the plan) has it:
     # the tree finishes its motions, but hook B is lowered beside the pin.
     runner, world = sim_runner()
-    world.tube.pin_b = world.tube.pin_b + np.array([0.006, 0.0])
+    world.tube.pin_b = (world.tube.pin_b[0] + 0.006, world.tube.pin_b[1])
     result = runner.run()
     assert result.tree_status == "SUCCESS"
     assert result.outcome == "failure"

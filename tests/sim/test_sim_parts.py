@@ -196,3 +196,6 @@ def test_a_bad_fault_or_camera_setting_is_named() -> None:
         CameraFault("smoke")
     with pytest.raises(ConfigError, match=r"camera\.rate_hz"):
         CameraSettings(rate_hz=0.0)
+    with pytest.raises(ConfigError, match=r"camera\.noise_sigma.*\[0, 32\] DN"):
+        CameraSettings(noise_sigma=32.5)
+    assert CameraSettings(noise_sigma=32.0).noise_sigma == 32.0

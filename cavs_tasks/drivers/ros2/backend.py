@@ -5,8 +5,9 @@ fingertip cameras, the gripper, the arm, the published status and the run's
 services, and bundles them as a :class:`~cavs_tasks.drivers.base.Robot`.
 It implements :class:`cavs_tasks.runtime.runner.Backend`:
 
-- ``advance_to(t)`` sleeps until the robot's clock (ROS time, or /clock with
-  ``clock.use_sim_time``) reads ``t``;
+- ``advance_to(t)`` waits until the robot's clock (ROS time, or /clock with
+  ``clock.use_sim_time``) reads ``t``, or (``cameras.wake_on_frames``) until
+  a new frame arrives, whichever is first;
 - ``verdict()`` asks sim-node's referee (``/cavs_sim/verdict``) when that
   service is offered, and takes its verdict against the run's goal
   (:attr:`Ros2Backend.goal`, a name of :data:`cavs_tasks.goals.GOALS`), else
@@ -63,10 +64,6 @@ CLOCK_MISMATCH_S = 60.0
 #: Poll period of the start-up wait, s (start-up only; the run never polls DDS).
 _READY_POLL_S = 0.01
 
-#: Longest single wait for a frame in sim time, s (wall): a /clock message may move
-#: sim time on faster than the wall, so the clock is read again this often.
-_SIM_WAKE_SLICE_S = 0.005
-
 
 class Ros2Backend:
     """The ROS 2 robot (or sim-node) as the runner's backend.
@@ -113,7 +110,9 @@ class Ros2Backend:
         session, qos = self.session, config.qos
         states = qos_profile(qos.states, qos.depth)
         commands = qos_profile(qos.commands, qos.depth)
-        self.clock = RosClock(session, config.clock.use_sim_time, config.clock.topic)
+        #: Notified by every accepted frame and clock message: what a run's wait listens to.
+        self._wake = threading.Condition()
+        self.clock = RosClock(session, config.clock.use_sim_time, config.clock.topic, self._wake)
         self.cameras = Ros2Cameras(
             session,
             {f: config.topics.per_finger("image", f) for f in FINGERS},
@@ -121,6 +120,7 @@ class Ros2Backend:
             config.camera_rate_hz,
             config.image_decode,
             config.reporting.delivery_window_s,
+            self._wake,
         )
         self.gripper = Ros2Gripper(
             session,
@@ -165,17 +165,28 @@ class Ros2Backend:
         A stop request is turned into a fault first. Returning early on a frame
         lets the runner step the friction loop on it at once; a frame that
         came since the last return ends the wait at once, so none is missed.
+        In sim time a /clock message also wakes the wait, to read the clock
+        again (between messages it runs at the wall rate, so waiting the
+        remaining time never oversleeps).
         """
         self._apply_stop_request()
         if not self.config.wake_on_frames:
             self.clock.sleep_until(t)
             return
-        sim_time = self.clock.use_sim_time
-        while (remaining := t - self.clock.now()) > 0.0:
-            wait = min(remaining, _SIM_WAKE_SLICE_S) if sim_time else remaining
-            if self.cameras.wait_for_frame(self._frames_seen, wait):
+        cameras, clock = self.cameras, self.clock
+        seen = self._frames_seen
+        while cameras.accepted() <= seen:
+            ticks = clock.ticks  # before reading the clock: a message after this wakes us
+
+            def woken(ticks: int = ticks) -> bool:
+                return cameras.accepted() > seen or clock.ticks != ticks
+
+            remaining = t - clock.now()
+            if remaining <= 0.0:
                 break
-        self._frames_seen = self.cameras.accepted()
+            with self._wake:
+                self._wake.wait_for(woken, timeout=remaining)
+        self._frames_seen = cameras.accepted()
 
     def verdict(self) -> Verdict | None:
         """sim-node's verdict, or None without a referee (or if it does not answer).

@@ -111,6 +111,7 @@ class Ros2Cameras:
         decode: ``cdr`` to read the serialized bytes (no message object, bgr8
             pixels not copied) or ``message`` for sensor_msgs/Image objects.
         window_s: Window of the delivery-rate count, s (wall).
+        arrival: Notified after every accepted frame (a run's wait listens to it).
     """
 
     def __init__(
@@ -121,10 +122,11 @@ class Ros2Cameras:
         rate_hz: float,
         decode: str = "cdr",
         window_s: float = 2.0,
+        arrival: threading.Condition | None = None,
     ) -> None:
         self._rate_hz = rate_hz
-        self._arrival = threading.Condition()
-        self._cameras = {f: _Camera(topics[f], window_s, self._arrival) for f in FINGERS}
+        arrival = arrival or threading.Condition()
+        self._cameras = {f: _Camera(topics[f], window_s, arrival) for f in FINGERS}
         for f in FINGERS:
             topic = topics[f]
             if decode == "cdr":
@@ -175,15 +177,6 @@ class Ros2Cameras:
     def accepted(self) -> int:
         """Frames accepted so far, both cameras together."""
         return sum(camera.accepted for camera in self._cameras.values())
-
-    def wait_for_frame(self, after: int, timeout_s: float) -> bool:
-        """Wait until more than ``after`` frames have been accepted, at most ``timeout_s`` (wall).
-
-        Returns:
-            True if a frame came (``accepted() > after``), False on the time-out.
-        """
-        with self._arrival:
-            return self._arrival.wait_for(lambda: self.accepted() > after, timeout=timeout_s)
 
     def topic(self, finger: Finger) -> str:
         """The image topic of ``finger``'s camera."""

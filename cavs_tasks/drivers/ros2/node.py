@@ -190,10 +190,18 @@ class RosClock:
         session: The session whose node subscribes to the clock topic.
         use_sim_time: Follow ``topic`` (rosgraph_msgs/Clock) instead of the system.
         topic: The clock topic.
+        wake: Also notified after every clock message (a run's wait listens to it).
     """
 
-    def __init__(self, session: RosSession, use_sim_time: bool, topic: str = "/clock") -> None:
+    def __init__(
+        self,
+        session: RosSession,
+        use_sim_time: bool,
+        topic: str = "/clock",
+        wake: threading.Condition | None = None,
+    ) -> None:
         self._node = session.node
+        self._wake = wake
         self.use_sim_time = use_sim_time
         self.topic = topic
         self._cond = threading.Condition()
@@ -217,6 +225,9 @@ class RosClock:
             self._sim_at = time.monotonic()
             self.ticks += 1
             self._cond.notify_all()
+        if self._wake is not None:
+            with self._wake:
+                self._wake.notify_all()
 
     @property
     def has_time(self) -> bool:
