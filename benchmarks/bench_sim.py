@@ -25,7 +25,7 @@ from cavs_tasks.runtime.session import friction_loop_for, sim_calibration
 from cavs_tasks.scene import load_scene
 
 #: Timed runs of the whole sequence; the best is the machine's speed, the rest show its noise.
-RUNS = 7
+RUNS = 15
 
 
 def _sequence() -> tuple[float, float, int, bool]:

@@ -27,19 +27,20 @@ so :meth:`FingertipRenderer.true_red_area` is the exact area in px.
 
 Speed (the simulator renders two frames per 30 Hz tick): the background and
 the fully red image are prepared once per renderer (illumination included).
-In the paper projection without highlights (the simulator's cameras) a
-frame is painted by one compiled kernel in about a frame and a half of
-memory traffic: the background plus its noise in one saturating pass, then
-each row's red runs over it with the same noise bytes, the few edge columns
-blended. Highlights are blended in numpy between painting and noise, and
-pinhole frames with finite faces are composed in numpy; both then get the
-noise from a second kernel. The noise comes from a random offset into a bank of Gaussian noise
-drawn once (one byte a sample, so it is clipped at +-127 DN and sigma is
-limited to 32 DN); consecutive frames share noise values at shifted
-positions, and each pixel's noise is still N(0, sigma) rounded to integer
-DN. :meth:`FingertipRenderer.twin` gives a second camera the same images
-and bank with its own offsets. About 20-25 us a 320 x 240 frame, 4-5 frame
-copies (``benchmarks/bench_sim.py``).
+In the paper projection the noise-free frame is painted by one compiled
+kernel (the background in one copy, each row's red runs over it, the few
+edge columns blended) and kept for the last deformation: a held finger
+shows the same deformation frame after frame (98 % of the nominal tube
+sequence's frames). Each frame is then that frame plus noise in one
+saturating pass, from a random offset into a bank of Gaussian noise drawn
+once (one byte a sample, so it is clipped at +-127 DN and sigma is limited
+to 32 DN); consecutive frames share noise values at shifted positions, and
+each pixel's noise is still N(0, sigma) rounded to integer DN. Highlights
+are blended in numpy before the noise, and pinhole frames with finite faces
+are composed in numpy. :meth:`FingertipRenderer.twin` gives a second camera
+the same images and bank with its own offsets. About 11 us a 320 x 240
+frame when the deformation is unchanged, about 2 frame copies
+(``benchmarks/bench_sim.py``).
 """
 
 from __future__ import annotations
@@ -246,6 +247,8 @@ class FingertipRenderer:
         self._rows = (round(cfg.band_rows[0] * h), round(cfg.band_rows[1] * h))
         self._noise = self._noise_bank()
         self._offsets: list[int] = []
+        self._base = self._bg
+        self._base_d = math.nan  # no deformation painted yet
         self._w_sc_px = self.geometry.w_img(self.geometry.d_sc_mm, cfg.focal_px)
         self._cx = cfg.centre_px
         #: Paper projection with C on the optical axis: faces from the r_img table.
@@ -267,7 +270,7 @@ class FingertipRenderer:
         five-frame banks; 95 % band for zero +-0.036).
         """
         other = copy.copy(self)
-        other._rng, other._offsets = rng, []
+        other._rng, other._offsets, other._base_d = rng, [], math.nan
         return other
 
     def _noise_offset(self) -> int:
@@ -393,18 +396,32 @@ class FingertipRenderer:
             cover = self._pinhole_cover(d_mm, half_height)[:, :, None]
             frame = _to_u8(self._bg_f + cover * (self._red_f - self._bg_f))
             self._add_highlights(frame)
-            _add_noise(frame, noise, offset)
+            _add_noise(frame, frame, noise, offset)
             return frame
         frame = np.empty_like(self._bg)
-        (lo0, hi0), (lo1, hi1) = self.face_columns(d_mm)
-        r0, r1 = self._rows
+        base = self._base_frame(d_mm)
         if self.config.highlights == 0:
-            _compose(frame, self._bg, self._red, r0, r1, lo0, hi0, lo1, hi1, noise, offset)
+            _add_noise(frame, base, noise, offset)
         else:
-            _compose(frame, self._bg, self._red, r0, r1, lo0, hi0, lo1, hi1, _NO_NOISE, 0)
+            np.copyto(frame, base)
             self._add_highlights(frame)
-            _add_noise(frame, noise, offset)
+            _add_noise(frame, frame, noise, offset)
         return frame
+
+    def _base_frame(self, d_mm: float) -> BgrImage:
+        """The noise-free paper-projection frame at ``d_mm``, kept for the last deformation.
+
+        A held finger shows the same deformation frame after frame (98 % of
+        the frames of the nominal tube sequence), so painting it once and
+        only adding each frame's noise halves a frame's cost.
+        """
+        if d_mm != self._base_d:
+            (lo0, hi0), (lo1, hi1) = self.face_columns(d_mm)
+            r0, r1 = self._rows
+            base = np.empty_like(self._bg)
+            _compose(base, self._bg, self._red, r0, r1, lo0, hi0, lo1, hi1)
+            self._base, self._base_d = base, d_mm
+        return self._base
 
     def _add_highlights(self, frame: BgrImage) -> None:
         """Blend small Gaussian specular highlights into ``frame`` in place.
@@ -499,19 +516,21 @@ def _paint(
         out[i] = _noisy(src[i], noise[i], bias)
 
 
-@kernel(f"void({_OUT}, {_BYTES}, int64)")
-def _add_noise(frame: BgrImage, noise: npt.NDArray[np.uint8], offset: int) -> None:
-    """Add the noise bank from ``offset`` to the frame, saturating (no-op if empty)."""
+@kernel(f"void({_OUT}, {_IMAGE}, {_BYTES}, int64)")
+def _add_noise(frame: BgrImage, src: BgrImage, noise: npt.NDArray[np.uint8], offset: int) -> None:
+    """frame = src + the noise bank's window from ``offset``, saturating (a copy if no noise).
+
+    ``src`` may be ``frame`` itself (noise added in place).
+    """
+    out, s = frame.reshape(-1), src.reshape(-1)
     if noise.size > 0:
-        out = frame.reshape(-1)
         _check_window(noise.size, offset, out.size)
-        _paint(out, out, noise[offset : offset + out.size])
+        _paint(out, s, noise[offset : offset + out.size])
+    else:
+        _paint(out, s, noise)
 
 
-@kernel(
-    f"void({_OUT}, {_IMAGE}, {_IMAGE}, int64, int64, "
-    f"float64, float64, float64, float64, {_BYTES}, int64)"
-)
+@kernel(f"void({_OUT}, {_IMAGE}, {_IMAGE}, int64, int64, float64, float64, float64, float64)")
 def _compose(
     frame: BgrImage,
     bg: BgrImage,
@@ -522,17 +541,16 @@ def _compose(
     hi0: float,
     lo1: float,
     hi1: float,
-    noise: npt.NDArray[np.uint8],
-    offset: int,
 ) -> None:
-    """Paint a paper-projection frame: the union of two red column extents over rows r0..r1.
+    """Paint a noise-free paper-projection frame: two red column extents over rows r0..r1.
 
     A column's red fraction is its covered length (the union's, so
     overlapping faces are not counted twice); fully covered columns copy the
     red image, partly covered ones blend it with the background and round.
-    The whole frame is first the background plus its noise, in one pass;
-    then each row's red runs are painted over it with the same noise bytes.
-    So the noise costs no pass of its own.
+    The frame is the background in one copy, then each row's red runs over
+    it; the loops index from 0 or with unsigned indices, so LLVM vectorises
+    them (with a signed offset numba's negative-index test keeps it from
+    doing so: 50x slower).
     """
     w = frame.shape[1]
     lo_x, hi_x = max(lo0, lo1), min(hi0, hi1)
@@ -553,13 +571,8 @@ def _compose(
             n += 1
     starts[n] = w
     out, b, r = frame.reshape(-1), bg.reshape(-1), red.reshape(-1)
-    noisy = noise.size > 0
-    if noisy:
-        _check_window(noise.size, offset, out.size)
-    bank = noise[offset : offset + out.size] if noisy else noise
-    _paint(out, b, bank)
+    _paint(out, b, _NO_NOISE)
     row = 3 * w
-    bias = np.uint8(NOISE_BIAS)
     for v in range(r0, r1):
         s = v * row
         for k in range(n):
@@ -567,19 +580,10 @@ def _compose(
             if c <= 0.0:
                 continue
             i0 = np.uint64(s + 3 * starts[k])
-            count = np.uint64(3 * (starts[k + 1] - starts[k]))
-            # Unsigned indices: numba then has no negative-index test to keep LLVM
-            # from vectorising the loop (a signed offset measured 50x slower).
-            if c >= 1.0 and noisy:
-                for i in range(count):
-                    j = i0 + i
-                    out[j] = _noisy(r[j], bank[j], bias)
-            elif c >= 1.0:
-                for i in range(count):
-                    j = i0 + i
-                    out[j] = r[j]
+            if c >= 1.0:
+                for i in range(np.uint64(3 * (starts[k + 1] - starts[k]))):
+                    out[i0 + i] = r[i0 + i]
             else:  # one blended column: three bytes, a loop LLVM unrolls
                 for ch in range(3):
                     j = i0 + np.uint64(ch)
-                    x = np.uint8(b[j] + c * (np.float64(r[j]) - b[j]) + 0.5)
-                    out[j] = _noisy(x, bank[j], bias) if noisy else x
+                    out[j] = np.uint8(b[j] + c * (np.float64(r[j]) - b[j]) + 0.5)

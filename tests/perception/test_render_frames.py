@@ -249,3 +249,15 @@ def test_twin_cameras_red_area_errors_are_not_correlated() -> None:
     assert left.std() > 0.3 and right.std() > 0.3  # there is noise to correlate
     assert abs(np.corrcoef(left, right)[0, 1]) < 0.1
     assert abs(np.corrcoef(left[:-1], left[1:])[0, 1]) < 0.1
+
+
+def test_the_kept_noise_free_frame_follows_the_deformation_and_noise_stays_fresh() -> None:
+    clean = FingertipRenderer(RenderConfig(noise_sigma_dn=0.0))
+    first = clean.render(1.2)
+    assert not np.array_equal(clean.render(2.4), first)  # a new deformation is painted
+    assert np.array_equal(clean.render(1.2), first)
+    assert np.array_equal(FingertipRenderer(RenderConfig(noise_sigma_dn=0.0)).render(1.2), first)
+    noisy = FingertipRenderer(RenderConfig(noise_sigma_dn=4.0))
+    a, b = noisy.render(1.2), noisy.render(1.2)
+    assert not np.array_equal(a, b)  # same deformation, new noise each frame
+    assert abs(float((a.astype(int) - first).std()) - 4.0) < 0.2
