@@ -12,6 +12,7 @@ Run: ``.venv/bin/python -m benchmarks.bench_sim``. Never fails on time.
 
 from __future__ import annotations
 
+import itertools
 import os
 import statistics
 import time
@@ -39,6 +40,24 @@ def _sequence() -> tuple[float, float, int, bool]:
     result = run_sequence(world, loop, Planner(scene), tube_steps())
     wall = time.perf_counter() - t0
     return world.clock.t, wall, loop.frames_used, result.verdict.success
+
+
+def _unchanged_share() -> float:
+    """Share of frames whose finger deformation equals that camera's previous frame's.
+
+    From an untimed run with the simulator's trace on: those frames reuse the
+    renderer's kept noise-free frame and only get fresh noise.
+    """
+    scene = load_scene()
+    config = SimConfig()
+    world = SimWorld(scene, config, trace=True)
+    loop = friction_loop_for(
+        world.robot, "model", config.geometry, sim_calibration(world, RedAreaDetector())
+    )
+    run_sequence(world, loop, Planner(scene), tube_steps())
+    rows = world.trace or []
+    same = sum(a.d_mm[i] == b.d_mm[i] for a, b in itertools.pairwise(rows) for i in (0, 1))
+    return same / max(1, 2 * (len(rows) - 1))
 
 
 def _per_call(fn: object, n: int = 400) -> float:
@@ -94,6 +113,10 @@ def main() -> None:
     )
     share = frames_per_sim_s * (t_render + t_detect) / per_sim_s
     print(f"  rendering and perception take {share:.0%} of the wall time")
+    print(
+        f"  frames at the deformation of the camera's previous frame: {_unchanged_share():.1%} "
+        "(painted once, given fresh noise)"
+    )
     print(
         f"RESULT sim realtime_ratio={sim / wall:.1f} median_ratio={statistics.median(ratios):.1f} "
         f"render_us={t_render * 1e6:.1f} detect_us={t_detect * 1e6:.1f} "

@@ -31,7 +31,7 @@ In the paper projection the noise-free frame is painted by one compiled
 kernel (the background in one copy, each row's red runs over it, the few
 edge columns blended) and kept for the last deformation: a held finger
 shows the same deformation frame after frame (98 % of the nominal tube
-sequence's frames). Each frame is then that frame plus noise in one
+sequence's frames, ``benchmarks/bench_sim.py``). Each frame is then that frame plus noise in one
 saturating pass, from a random offset into a bank of Gaussian noise drawn
 once (one byte a sample, so it is clipped at +-127 DN and sigma is limited
 to 32 DN); consecutive frames share noise values at shifted positions, and
@@ -264,10 +264,9 @@ class FingertipRenderer:
         frames differ; sharing keeps two cameras' working set (images and
         bank) in half the cache. The two cameras' noise then comes from
         windows of one bank: the frames' noise sums are correlated, but the
-        red-area errors are not measurably (over 3000 frame pairs at
-        d = 1.7 mm and 3 DN: correlation +0.003 between the twins, +0.035
-        between consecutive frames, against +0.003 / -0.009 with separate
-        five-frame banks; 95 % band for zero +-0.036).
+        red-area errors are not (``tests/perception/test_render_frames.py``
+        holds their correlation, between the twins and between consecutive
+        frames, under 0.1 over 1500 frames).
         """
         other = copy.copy(self)
         other._rng, other._offsets, other._base_d = rng, [], math.nan
