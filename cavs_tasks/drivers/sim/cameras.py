@@ -74,12 +74,8 @@ class SimCameras:
         """Capture one frame per camera at sim time ``t`` from each CAVS's deformation."""
         self._next_t += self._period
         for f in FINGERS:
-            if not self._settings.faults:
-                self._seq[f] += 1
-                image = self._renderers[f].render(deformation_mm[f])
-                self._latest[f] = Frame(image=image, stamp=t, seq=self._seq[f])
-                continue
-            faults = self._active(f, t)
+            # Without faults configured (the usual run) the fault checks are skipped.
+            faults = self._active(f, t) if self._settings.faults else []
             kinds = {fault.kind for fault in faults}
             if "freeze" in kinds and self._latest[f] is not None:
                 continue

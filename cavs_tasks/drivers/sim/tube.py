@@ -292,22 +292,8 @@ class TubeModel:
         return max(0.0, span - self.physics.hook_tolerance_m)
 
     def _net(self, s: float, ea: float, drag: float) -> float:
-        """Net pull on the held point if the fingers held material point ``s``, N (toward A > 0).
-
-        :meth:`_finger_tension` minus :meth:`_tail_tension`, written out: the
-        slip solve evaluates it dozens of times a step.
-        """
-        if not self.hook_a_on:
-            pull = 0.0
-        elif self.sigma == 0:
-            pull = ea * max(0.0, self._route_len - s) / s
-        else:
-            b = s - self.a
-            pull = ea * max(0.0, (self._route_len - self._anchor_len) - b) / b
-        if not self.hook_b_on:
-            return pull - drag
-        m = self.length - s
-        return pull - ea * max(0.0, self._eye - m) / m
+        """Net pull on the held point if the fingers held material point ``s``, N (toward A > 0)."""
+        return self._finger_tension(s, ea) - self._tail_tension(s, ea, drag)
 
     def _slip_grip(self, t: float, capacity: float, ea: float, drag: float) -> None:
         """Let the tube slip through the fingers until the net pull is within their capacity."""
