@@ -27,7 +27,7 @@ from cavs_tasks.behaviours.base import (
     require,
     thresholds_from,
 )
-from cavs_tasks.drivers.base import Finger, FrictionLoop, Robot
+from cavs_tasks.drivers.base import Finger, FingerState, FrictionLoop, Robot
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.model.modes import DEFAULT_THRESHOLDS, FrictionMode
 
@@ -35,6 +35,7 @@ __all__ = [
     "DEFAULT_HOLD_FRAMES",
     "DEFAULT_TOLERANCE",
     "DEFAULT_WAIT_TIMEOUT_S",
+    "ModeFollower",
     "SetFrictionMode",
     "WaitForFrictionMode",
 ]
@@ -88,6 +89,47 @@ def attach_mode_reader(owner: CavsBehaviour) -> Client:
     for key in keys.TARGET_MODE.values():
         board.register_key(key=key, access=Access.READ)
     return board
+
+
+class ModeFollower(CavsBehaviour):
+    """Base of the leaves that follow their step's friction mode frame by frame.
+
+    Such a leaf takes ``friction``, ``robot`` and optional ``thresholds`` at
+    setup, and on activation (:meth:`follow`) the selected fingers, the mode
+    each is to be in (its ``mode`` port, else the tree's last target) and the
+    stamp of each finger's newest frame, so that only later frames are new.
+    """
+
+    def __init__(
+        self, name: str = "", behaviour_class_name: str | None = None, **values: object
+    ) -> None:
+        super().__init__(name, behaviour_class_name, **values)
+        self._board = attach_mode_reader(self)
+        self._friction: FrictionLoop | None = None
+        self._robot: Robot | None = None
+        self._thresholds = DEFAULT_THRESHOLDS
+        self._fingers: tuple[Finger, ...] = ()
+        self._modes: tuple[FrictionMode, ...] = ()
+        self._last_stamp: list[float] = []
+
+    def bind(self, kwargs: Mapping[str, Any]) -> None:
+        """Take ``friction``, ``robot`` and ``thresholds``."""
+        self._friction = require(self.name, kwargs, "friction", FrictionLoop)
+        self._robot = require(self.name, kwargs, "robot", Robot)
+        self._thresholds = thresholds_from(self.name, kwargs)
+
+    def follow(self, values: Mapping[str, Any]) -> list[FingerState]:
+        """Take the fingers and their modes from the read ``values``; returns their states.
+
+        Raises:
+            ConfigError: If no mode was given and no SetFrictionMode has set one.
+        """
+        assert self._friction is not None
+        self._fingers = values["fingers"]
+        self._modes = target_modes(self, self._board, values["mode"], self._fingers)
+        states = [self._friction.state(f) for f in self._fingers]
+        self._last_stamp = [-math.inf if math.isnan(st.stamp) else st.stamp for st in states]
+        return states
 
 
 class SetFrictionMode(CavsBehaviour):
@@ -147,7 +189,7 @@ class SetFrictionMode(CavsBehaviour):
         return Status.SUCCESS
 
 
-class WaitForFrictionMode(CavsBehaviour):
+class WaitForFrictionMode(ModeFollower):
     """RUNNING until r_img has settled at the mode's target on the selected fingers.
 
     SUCCESS when, on each finger, r_img has been within ``tolerance`` of the
@@ -207,14 +249,7 @@ class WaitForFrictionMode(CavsBehaviour):
             hold_frames=hold_frames,
             timeout=timeout,
         )
-        self._board = attach_mode_reader(self)
-        self._friction: FrictionLoop | None = None
-        self._robot: Robot | None = None
-        self._thresholds = DEFAULT_THRESHOLDS
-        self._fingers: tuple[Finger, ...] = ()
-        self._modes: tuple[FrictionMode, ...] = ()
         self._targets: list[float] = []
-        self._last_stamp: list[float] = []
         self._counts: list[int] = []
         self._in_contact: list[bool] = []
         self._tolerance = DEFAULT_TOLERANCE
@@ -222,25 +257,16 @@ class WaitForFrictionMode(CavsBehaviour):
         self._deadline = math.inf
         self._timeout = DEFAULT_WAIT_TIMEOUT_S
 
-    def bind(self, kwargs: Mapping[str, Any]) -> None:
-        """Take ``friction``, ``robot`` and ``thresholds``."""
-        self._friction = require(self.name, kwargs, "friction", FrictionLoop)
-        self._robot = require(self.name, kwargs, "robot", Robot)
-        self._thresholds = thresholds_from(self.name, kwargs)
-
     def begin(self) -> None:
         """Fix the targets and the deadline; frames already seen do not count."""
-        assert self._friction is not None and self._robot is not None
+        assert self._robot is not None
         values = self.read_inputs()
-        self._fingers = values["fingers"]
-        self._modes = target_modes(self, self._board, values["mode"], self._fingers)
+        states = self.follow(values)
         self._targets = [self._thresholds.target(m) for m in self._modes]
         self._tolerance = values["tolerance"]
         self._hold = values["hold_frames"]
         self._timeout = values["timeout"]
         self._deadline = self._robot.clock.now() + self._timeout
-        states = [self._friction.state(f) for f in self._fingers]
-        self._last_stamp = [-math.inf if math.isnan(s.stamp) else s.stamp for s in states]
         self._counts = [0] * len(self._fingers)
         self._in_contact = [s.contact for s in states]
         self.feedback_message = "waiting for " + ", ".join(

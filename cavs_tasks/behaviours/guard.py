@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from typing import ClassVar
 
 from py_trees.behaviour import Behaviour
 from py_trees.common import ParallelPolicy, Status
@@ -33,20 +33,17 @@ from py_trees.composites import Parallel
 from py_trees.ports import PortInformation, PortsMixin
 
 from cavs_tasks.behaviours.base import (
-    CavsBehaviour,
     PortCheck,
     count_check,
     finger_set_check,
     friction_mode_check,
     number_check,
     ports,
-    require,
-    thresholds_from,
 )
-from cavs_tasks.behaviours.friction import attach_mode_reader, target_modes
-from cavs_tasks.drivers.base import Finger, FrictionLoop, Robot
+from cavs_tasks.behaviours.friction import ModeFollower
+from cavs_tasks.drivers.base import Finger
 from cavs_tasks.errors import ConfigError
-from cavs_tasks.model.modes import DEFAULT_THRESHOLDS, FrictionMode
+from cavs_tasks.model.modes import FrictionMode
 
 __all__ = [
     "DEFAULT_MAX_OUT_FRAMES",
@@ -73,7 +70,7 @@ DEFAULT_STALE_AFTER_S = 0.5
 An assumption: many frame periods at the tens-of-Hz camera rate."""
 
 
-class FrictionModeGuard(CavsBehaviour):
+class FrictionModeGuard(ModeFollower):
     """RUNNING while the friction mode holds; FAILURE, with the reason, when it does not.
 
     On every new frame of each selected finger it checks, in order:
@@ -136,32 +133,18 @@ class FrictionModeGuard(CavsBehaviour):
             max_out_frames=max_out_frames,
             stale_after=stale_after,
         )
-        self._board = attach_mode_reader(self)
-        self._friction: FrictionLoop | None = None
-        self._robot: Robot | None = None
-        self._thresholds = DEFAULT_THRESHOLDS
-        self._fingers: tuple[Finger, ...] = ()
-        self._modes: tuple[FrictionMode, ...] = ()
         self._bands: list[tuple[float, float]] = []
-        self._last_stamp: list[float] = []
         self._last_new: list[float] = []
         self._out: list[int] = []
         self._overload = DEFAULT_OVERLOAD_R_IMG
         self._max_out = DEFAULT_MAX_OUT_FRAMES
         self._stale_after = DEFAULT_STALE_AFTER_S
 
-    def bind(self, kwargs: Mapping[str, Any]) -> None:
-        """Take ``friction``, ``robot`` and ``thresholds``."""
-        self._friction = require(self.name, kwargs, "friction", FrictionLoop)
-        self._robot = require(self.name, kwargs, "robot", Robot)
-        self._thresholds = thresholds_from(self.name, kwargs)
-
     def begin(self) -> None:
         """Fix the modes and their bands; frames already seen are not judged again."""
-        assert self._friction is not None and self._robot is not None
+        assert self._robot is not None
         values = self.read_inputs()
-        self._fingers = values["fingers"]
-        self._modes = target_modes(self, self._board, values["mode"], self._fingers)
+        self.follow(values)
         self._overload = values["overload"]
         self._max_out = values["max_out_frames"]
         self._stale_after = values["stale_after"]
@@ -169,10 +152,7 @@ class FrictionModeGuard(CavsBehaviour):
         self._bands = [
             (0.0, th.lc_max) if m is FrictionMode.LC else (th.sc_min, math.inf) for m in self._modes
         ]
-        now = self._robot.clock.now()
-        states = [self._friction.state(f) for f in self._fingers]
-        self._last_stamp = [-math.inf if math.isnan(s.stamp) else s.stamp for s in states]
-        self._last_new = [now] * len(self._fingers)
+        self._last_new = [self._robot.clock.now()] * len(self._fingers)
         self._out = [0] * len(self._fingers)
         self.feedback_message = "guarding " + ", ".join(
             f"{f} {m}" for f, m in zip(self._fingers, self._modes, strict=True)
