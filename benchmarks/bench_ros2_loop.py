@@ -42,14 +42,7 @@ def _run(oversample: int, wake: bool, size: str, domain: int) -> dict[str, float
     )
     try:
         runner, backend = ros2_runner(
-            task="tube-routine",
-            tree_file=None,
-            scene_file=None,
-            controller="model",
             config_file=_config(wake),
-            manual=False,
-            record=False,
-            on_tick=None,
             settings=RunSettings(loop_oversample=oversample),
         )
         ages: list[float] = []

@@ -68,15 +68,8 @@ def test_the_tube_routine_succeeds_end_to_end_over_ros2(tmp_path: Path) -> None:
         trees = record(peer, String, "/cavs_tasks/tree", depth=1000)
         wall0 = time.monotonic()
         runner, backend = ros2_runner(
-            task="tube-routine",
-            tree_file=None,
-            scene_file=None,
-            controller="model",
             config_file=str(cfg),
-            manual=False,
             record=True,
-            on_tick=None,
-            settings=None,
         )
         try:
             result = runner.run()
@@ -142,15 +135,8 @@ def test_killing_sim_node_mid_run_is_seen_within_half_a_second_and_stops_safely(
                 marks["killed"] = time.monotonic()
 
         runner, backend = ros2_runner(
-            task="tube-routine",
-            tree_file=None,
-            scene_file=None,
-            controller="model",
             config_file=str(cfg),
-            manual=False,
-            record=False,
             on_tick=on_tick,
-            settings=None,
         )
         done = threading.Event()
 
@@ -210,15 +196,7 @@ def test_a_missing_camera_topic_is_named_after_the_start_up_timeout(tmp_path: Pa
         started = time.monotonic()
         with pytest.raises(StaleDataError) as caught:
             ros2_runner(
-                task="tube-routine",
-                tree_file=None,
-                scene_file=None,
-                controller="model",
                 config_file=str(cfg),
-                manual=False,
-                record=False,
-                on_tick=None,
-                settings=None,
             )
         waited = time.monotonic() - started
     assert caught.value.field == "/fingertip/right/image_raw"
