@@ -14,7 +14,7 @@ that motion (RUNNING, or already SUCCEEDED/FAILED).
 from __future__ import annotations
 
 import abc
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from py_trees.common import Status
@@ -35,6 +35,7 @@ __all__ = [
     "Motion",
     "MotionPlanner",
     "MoveTo",
+    "PortlessMotion",
     "Release",
     "Retreat",
     "SlideAlongTube",
@@ -184,6 +185,18 @@ class Motion(CavsBehaviour):
             self.feedback_message = f"{self.KIND}: cancelled (pre-empted)"
 
 
+class PortlessMotion(Motion):
+    """Base of the motions without ports: ``plan`` is ``planner.METHOD(start)``."""
+
+    def __init__(self, name: str = "", behaviour_class_name: str | None = None) -> None:
+        super().__init__(name, behaviour_class_name)
+
+    def plan(self, planner: MotionPlanner, start: Pose, values: Mapping[str, Any]) -> list[Pose]:
+        """``planner.<METHOD>(start)``."""
+        method: Callable[[Pose], list[Pose]] = getattr(planner, self.METHOD)
+        return method(start)
+
+
 class MoveTo(Motion):
     """Move to a named pose of the scene, or to "x,y,z[,qx,qy,qz,qw]" in m.
 
@@ -255,7 +268,7 @@ class SlideAlongTube(Motion):
         return str(values["grip_point"])
 
 
-class WrapAroundCylinder(Motion):
+class WrapAroundCylinder(PortlessMotion):
     """Carry the held tube round the cylinder, keeping it in contact (Sec. V-C, step 3; SC)."""
 
     METHOD = "wrap_around_cylinder"
@@ -264,15 +277,8 @@ class WrapAroundCylinder(Motion):
     INPUT_PORTS = ports()
     OUTPUT_PORTS = ports()
 
-    def __init__(self, name: str = "", behaviour_class_name: str | None = None) -> None:
-        super().__init__(name, behaviour_class_name)
 
-    def plan(self, planner: MotionPlanner, start: Pose, values: Mapping[str, Any]) -> list[Pose]:
-        """``planner.wrap_around_cylinder``."""
-        return planner.wrap_around_cylinder(start)
-
-
-class HookOnPin(Motion):
+class HookOnPin(PortlessMotion):
     """Carry hook B over pin B, stretching the tube, and lower it on (Sec. V-C, step 5; SC)."""
 
     METHOD = "hook_on_pin"
@@ -281,15 +287,8 @@ class HookOnPin(Motion):
     INPUT_PORTS = ports()
     OUTPUT_PORTS = ports()
 
-    def __init__(self, name: str = "", behaviour_class_name: str | None = None) -> None:
-        super().__init__(name, behaviour_class_name)
 
-    def plan(self, planner: MotionPlanner, start: Pose, values: Mapping[str, Any]) -> list[Pose]:
-        """``planner.hook_on_pin``."""
-        return planner.hook_on_pin(start)
-
-
-class Release(Motion):
+class Release(PortlessMotion):
     """Slide the fingertips up off the tube along the finger axis (run it in LC)."""
 
     METHOD = "release"
@@ -297,13 +296,6 @@ class Release(Motion):
     INSTRUCTION = "Slide the fingertips up off the tube"
     INPUT_PORTS = ports()
     OUTPUT_PORTS = ports()
-
-    def __init__(self, name: str = "", behaviour_class_name: str | None = None) -> None:
-        super().__init__(name, behaviour_class_name)
-
-    def plan(self, planner: MotionPlanner, start: Pose, values: Mapping[str, Any]) -> list[Pose]:
-        """``planner.release``."""
-        return planner.release(start)
 
 
 class Retreat(Motion):
