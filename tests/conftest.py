@@ -1,4 +1,4 @@
-"""Shared fixtures of the tree tests: a clean blackboard and the real planner."""
+"""Fixtures shared by the whole suite: a clean blackboard and the real planner."""
 
 from __future__ import annotations
 
