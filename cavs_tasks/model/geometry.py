@@ -236,7 +236,7 @@ class CavsGeometry:
     @property
     def r_max(self) -> float:
         """r_img at d_max_mm, the end of the modelled range."""
-        return float(self._table.r[-1])
+        return self._table.r_list[-1]
 
     @overload
     def r_img(self, d_mm: float) -> float: ...
@@ -279,7 +279,7 @@ class CavsGeometry:
             ModelInputError: If r is NaN, outside [0, 1.5], or above r_max.
         """
         t = self._table
-        hi = min(R_MAX, self.r_max)
+        hi = t.r_hi
         if isinstance(r, np.ndarray):
             _check_range(r, "r", 0.0, hi, "")
             return np.asarray(np.interp(r, t.r, t.d), dtype=np.float64)
@@ -346,10 +346,13 @@ class _Table:
     r: FloatArray
     d_list: list[float] = field(init=False)
     r_list: list[float] = field(init=False)
+    r_hi: float = field(init=False)
+    """The largest r the inverse accepts: R_MAX, or r at d_max if lower."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "d_list", self.d.tolist())
         object.__setattr__(self, "r_list", self.r.tolist())
+        object.__setattr__(self, "r_hi", min(R_MAX, self.r_list[-1]))
 
 
 def _lerp(xs: list[float], ys: list[float], x: float) -> float:
