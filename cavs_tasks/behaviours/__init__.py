@@ -2,12 +2,16 @@
 
 Friction mode (Sec. V-C): :class:`SetFrictionMode`, :class:`WaitForFrictionMode`,
 :class:`FrictionModeGuard` (with :class:`Guarded` / :func:`guarded`), and
-:class:`Calibrate`. Arm motions on the scene: :class:`MoveTo`,
-:class:`SlideAlongTube`, :class:`SlideUntil` (closed loop on the robot's
-sensors), :class:`WrapAroundCylinder`, :class:`HookOnPin`,
-:class:`Release`, :class:`Retreat`. A person's step: :class:`OperatorStep`.
-A measured value checked: :class:`CheckRange`. The tube's stiffness measured:
-:class:`EstimateAxialStiffness` (stretch in SC and read the wrist).
+:class:`Calibrate`. Finding the tube by touch: :class:`CentreOnTube`. Arm
+motions on the scene: :class:`MoveTo`, :class:`SlideAlongTube`,
+:class:`SlideUntil` (closed loop on the robot's sensors),
+:class:`WrapAroundCylinder`, :class:`HookOnPin`, :class:`HookWithSearch` (a
+tug checks the seating; a bounded search on a miss), :class:`Release`,
+:class:`Retreat`. A person's step: :class:`OperatorStep`. A measured value
+checked: :class:`CheckRange`. The tube's stiffness measured:
+:class:`EstimateAxialStiffness` (stretch in SC and read the wrist). The
+wrist zeroed and an SC hold squeezed as the pull rises: :class:`TareWrist`,
+:class:`PullReaction`.
 
 Drivers arrive through ``setup(**kwargs)``: ``robot``, ``friction``,
 ``planner``, ``operator`` (and optionally ``thresholds``). Blackboard keys are
@@ -18,9 +22,11 @@ every leaf's XML tag with py_trees' ports registry.
 from cavs_tasks.behaviours import keys
 from cavs_tasks.behaviours.base import CavsBehaviour, PortCheck
 from cavs_tasks.behaviours.calibrate import Calibrate
+from cavs_tasks.behaviours.centre import CentreOnTube
 from cavs_tasks.behaviours.check import CheckRange
 from cavs_tasks.behaviours.friction import SetFrictionMode, WaitForFrictionMode
 from cavs_tasks.behaviours.guard import FrictionModeGuard, Guarded, guarded
+from cavs_tasks.behaviours.hook_search import HookWithSearch
 from cavs_tasks.behaviours.motions import (
     HookOnPin,
     Motion,
@@ -34,6 +40,7 @@ from cavs_tasks.behaviours.motions import (
 )
 from cavs_tasks.behaviours.open_fingers import OpenFingers
 from cavs_tasks.behaviours.operator import OperatorStep
+from cavs_tasks.behaviours.pull import PullReaction, TareWrist
 from cavs_tasks.behaviours.slide_until import SlideCondition, SlideUntil
 from cavs_tasks.behaviours.stiffness import EstimateAxialStiffness
 
@@ -44,15 +51,19 @@ LEAVES: tuple[type[CavsBehaviour], ...] = (
     Calibrate,
     CheckRange,
     OpenFingers,
+    CentreOnTube,
     MoveTo,
     SlideAlongTube,
     SlideUntil,
     WrapAroundCylinder,
     HookOnPin,
+    HookWithSearch,
     Release,
     Retreat,
     OperatorStep,
     EstimateAxialStiffness,
+    TareWrist,
+    PullReaction,
 )
 """Every leaf of the library, by XML tag (the class name)."""
 
@@ -72,23 +83,27 @@ __all__ = [
     "MOTIONS",
     "Calibrate",
     "CavsBehaviour",
+    "CentreOnTube",
     "CheckRange",
     "EstimateAxialStiffness",
     "FrictionModeGuard",
     "Guarded",
     "HookOnPin",
+    "HookWithSearch",
     "Motion",
     "MotionPlanner",
     "MoveTo",
     "OpenFingers",
     "OperatorStep",
     "PortCheck",
+    "PullReaction",
     "Release",
     "Retreat",
     "SetFrictionMode",
     "SlideAlongTube",
     "SlideCondition",
     "SlideUntil",
+    "TareWrist",
     "TubePlanner",
     "WaitForFrictionMode",
     "WrapAroundCylinder",

@@ -228,7 +228,6 @@ class EstimateAxialStiffness(CavsBehaviour):
         self._phase = "back"
         return Status.RUNNING
 
-
     def end(self, new_status: Status) -> None:
         """Cancel the arm if pre-empted while it moves."""
         if new_status is Status.INVALID and self._moving and self._robot is not None:

@@ -154,17 +154,47 @@ class FrictionModeControl:
         """The overload limit in use."""
         return self._overload
 
-    def set_target(self, mode: FrictionMode, fingers: Iterable[str] = FINGER_NAMES) -> None:
+    def set_target(
+        self,
+        mode: FrictionMode,
+        fingers: Iterable[str] = FINGER_NAMES,
+        r_target: float | None = None,
+    ) -> None:
         """Drive ``fingers`` to ``mode``: r_img 0.40 for LC, 1.00 for SC. Resets their convergence.
 
+        ``r_target`` squeezes an SC hold harder than the SC target (a pull
+        reaction): an r_img from the SC target up to, not including, the
+        overload warning (:attr:`OverloadLimit.warn_r_img`, 1.074 by default).
+
         Raises:
-            ConfigError: For TRANSITION (not a target) or an unknown finger.
+            ConfigError: For TRANSITION (not a target), an unknown finger, or an
+                ``r_target`` outside SC's squeeze range or given for LC.
         """
-        r_target = self._thresholds.target(mode)
+        r_target = self.checked_r_target(mode, r_target)
         for name in fingers:
             state = self._state(name)
             state.mode, state.r_target = mode, r_target
             state.window = self._convergence.window(mode)
+
+    def checked_r_target(self, mode: FrictionMode, r_target: float | None) -> float:
+        """The r_img a target means: the mode's, or a checked SC squeeze ``r_target``.
+
+        Raises:
+            ConfigError: As :meth:`set_target`.
+        """
+        nominal = self._thresholds.target(mode)
+        if r_target is None:
+            return nominal
+        lo, hi = self._thresholds.sc_target, self._warn
+        if mode is not FrictionMode.SC or not (
+            isinstance(r_target, (int, float)) and lo <= r_target < hi
+        ):
+            raise ConfigError(
+                "r_target",
+                f"an SC squeeze in [{lo:g}, {hi:.3f}) (the SC target up to the overload warning)",
+                r_target,
+            )
+        return float(r_target)
 
     def clear_target(self, fingers: Iterable[str] = FINGER_NAMES) -> None:
         """Stop driving ``fingers``: later updates command no step until a new target.

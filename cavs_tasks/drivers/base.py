@@ -341,8 +341,17 @@ class FrictionLoop(Protocol):
     and reads states.
     """
 
-    def set_target(self, mode: FrictionMode, fingers: Sequence[Finger] = FINGERS) -> None:
-        """Drive ``fingers`` to ``mode`` (LC: r_img 0.40, SC: 1.00). Resets convergence."""
+    def set_target(
+        self,
+        mode: FrictionMode,
+        fingers: Sequence[Finger] = FINGERS,
+        r_target: float | None = None,
+    ) -> None:
+        """Drive ``fingers`` to ``mode`` (LC: r_img 0.40, SC: 1.00). Resets convergence.
+
+        ``r_target``: an SC hold squeezed harder, an r_img from the SC target
+        up to the overload warning (a pull reaction); refused otherwise.
+        """
         ...
 
     def state(self, finger: Finger) -> FingerState:

@@ -192,12 +192,18 @@ class FrictionModeLoop:
 
     # -- FrictionLoop protocol ----------------------------------------------------
 
-    def set_target(self, mode: FrictionMode, fingers: Sequence[Finger] = FINGERS) -> None:
-        """Drive ``fingers`` to ``mode``; resets their convergence."""
+    def set_target(
+        self,
+        mode: FrictionMode,
+        fingers: Sequence[Finger] = FINGERS,
+        r_target: float | None = None,
+    ) -> None:
+        """Drive ``fingers`` to ``mode`` (or an SC squeeze ``r_target``); resets convergence."""
+        self._control.checked_r_target(mode, r_target)
         positions = self._robot.gripper.positions()
         for f in fingers:
             self._control.sync_position(f.value, positions[f] * 1000.0)
-        self._control.set_target(mode, [f.value for f in fingers])
+        self._control.set_target(mode, [f.value for f in fingers], r_target)
         for f in fingers:
             self._touched[f] = self._lost[f] = False
             self._sent[f] = None

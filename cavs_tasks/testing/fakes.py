@@ -50,10 +50,11 @@ __all__ = [
 DEFAULT_WORKSPACE = Workspace((-1.0, -1.0, 0.0), (1.0, 1.0, 1.0))
 """A generous box, m; pass the scene's workspace to test limits."""
 
-DEFAULT_FINGER_LIMITS = FingerLimits(0.0, 0.015)
-"""0 to 15 mm from the centre plane: room to open around the 8 mm tube
-(contact at 4 mm) and to press by d_SC = 3.5 mm beyond contact."""
-
+DEFAULT_FINGER_LIMITS = FingerLimits(-0.004, 0.020)
+"""-4 to 20 mm from the centre plane, the simulator's gripper
+(:class:`~cavs_tasks.drivers.sim.config.GripperSettings`): open 16 mm clear of
+the 8 mm tube (contact at 4 mm), and room to press by d_SC = 3.5 mm beyond
+contact."""
 
 
 # -- arm -------------------------------------------------------------------------
@@ -351,8 +352,10 @@ class FakeCameras:
             ConfigError: If the area is negative or larger than the image.
         """
         height, width = self._shape
-        if isinstance(red_px, bool) or not isinstance(red_px, int) or not (
-            0 <= red_px <= height * width
+        if (
+            isinstance(red_px, bool)
+            or not isinstance(red_px, int)
+            or not (0 <= red_px <= height * width)
         ):
             raise ConfigError(
                 f"FakeCameras.red_px.{finger.value}",
@@ -549,6 +552,8 @@ class ScriptedFrictionLoop:
         """SC reference areas recorded by ``set_reference``, px."""
         self.holds = 0
         """How many times :meth:`hold` was called."""
+        self.squeezes: list[tuple[float, tuple[Finger, ...]]] = []
+        """Every SC squeeze asked of ``set_target``: (r_target, fingers)."""
         for finger, values in (script or {}).items():
             flags = list((contact or {}).get(finger, [None] * len(values)))
             self.queue(finger, values, flags)
@@ -579,9 +584,18 @@ class ScriptedFrictionLoop:
 
     # -- FrictionLoop ----------------------------------------------------------
 
-    def set_target(self, mode: FrictionMode, fingers: Sequence[Finger] = FINGERS) -> None:
-        """Drive ``fingers`` to ``mode``; ends a hold."""
+    def set_target(
+        self,
+        mode: FrictionMode,
+        fingers: Sequence[Finger] = FINGERS,
+        r_target: float | None = None,
+    ) -> None:
+        """Drive ``fingers`` to ``mode`` (``r_target``: an SC squeeze, recorded); ends a hold."""
         self._th.target(mode)
+        if r_target is not None:
+            if mode is not FrictionMode.SC or not self._th.sc_target <= r_target < 1.5:
+                raise ConfigError("r_target", "an SC squeeze at or above the SC target", r_target)
+            self.squeezes.append((r_target, tuple(fingers)))
         self.targets.append((mode, tuple(fingers)))
         for finger in fingers:
             self._target[finger] = mode

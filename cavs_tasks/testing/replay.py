@@ -178,9 +178,17 @@ class _ReplayFriction:
         self._cursor = cursor
         self.targets: list[tuple[int, FrictionMode, tuple[Finger, ...]]] = []
         self.holds: list[int] = []
+        self.squeezes: list[tuple[int, float]] = []
 
-    def set_target(self, mode: FrictionMode, fingers: Sequence[Finger] = FINGERS) -> None:
+    def set_target(
+        self,
+        mode: FrictionMode,
+        fingers: Sequence[Finger] = FINGERS,
+        r_target: float | None = None,
+    ) -> None:
         self.targets.append((self._cursor.index, mode, tuple(fingers)))
+        if r_target is not None:
+            self.squeezes.append((self._cursor.index, r_target))
 
     def state(self, finger: Finger) -> FingerState:
         return self._cursor.now.fingers[finger]

@@ -95,7 +95,11 @@ def test_a_press_beyond_the_finger_limit_fails_before_it_is_sent() -> None:
 
 
 def test_no_red_area_before_the_closing_limit_is_a_failure() -> None:
-    robot = make_robot(finger_positions={L: 0.0003, RT: 0.0003}, contact_m=-0.001)
+    robot = make_robot(
+        finger_positions={L: 0.0003, RT: 0.0003},
+        contact_m=-0.001,
+        finger_limits=dict.fromkeys(FINGERS, FingerLimits(0.0, 0.015)),
+    )
     node = calibrating(robot)
     records = tick_until(node, lambda root: root.status is F, 50, clock=robot.clock, dt=DT)
     assert records[-1].status is F

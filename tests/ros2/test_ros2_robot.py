@@ -437,9 +437,7 @@ def test_the_continue_service_confirms_the_pending_operator_step(
     assert not backend.operator.confirmed()
 
 
-def test_the_stop_service_stops_the_run_and_holds_the_fingers(
-    make_backend: Any, peer: Any
-) -> None:
+def test_the_stop_service_stops_the_run_and_holds_the_fingers(make_backend: Any, peer: Any) -> None:
     backend, config = make_backend()
     FakeRobot(peer, config, home_joints(config), FINGER_STATE)
     commands = record(peer, Float64MultiArray, config.topics.finger_commands)

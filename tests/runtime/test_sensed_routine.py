@@ -29,9 +29,7 @@ def _swapped(index: int, tmp_path: Path) -> Path:
 
 
 @pytest.mark.parametrize("index", [1, 3])
-def test_a_slide_in_sc_is_felt_and_fails_with_the_wrists_reason(
-    index: int, tmp_path: Path
-) -> None:
+def test_a_slide_in_sc_is_felt_and_fails_with_the_wrists_reason(index: int, tmp_path: Path) -> None:
     """The SC grip drags the tube: the wrist stops the slide within a few cm; the run fails."""
     result = sim_runner(tree_file=_swapped(index, tmp_path))[0].run()
     assert result.outcome == "failure"

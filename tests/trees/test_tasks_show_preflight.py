@@ -30,6 +30,7 @@ DT = 1 / 30
 EXPECTED_MODES = {
     "tube-routine": [SC, LC, SC, LC, SC, LC],
     "tube-routine-sensed": [SC, LC, SC, LC, SC, LC],
+    "tube-routine-closed": [SC, LC, SC, LC, SC, LC],
     "slide-to-regrasp": [SC, LC, SC, LC],
     "pull-through": [SC, LC, SC, LC, SC, LC],
 }
@@ -40,6 +41,7 @@ def test_the_task_names() -> None:
         "pull-through",
         "slide-to-regrasp",
         "tube-routine",
+        "tube-routine-closed",
         "tube-routine-sensed",
     ]
     for name, spec in TASKS.items():
@@ -55,7 +57,15 @@ def test_an_unknown_task_lists_the_names() -> None:
         task_file("nope")
 
 
-@pytest.mark.parametrize("name", list(TASKS))
+#: Tasks whose leaves need a world that answers them: the closed-loop routine's
+#: hook seats only when a tug is felt at the wrist, which a FakeWrench reading
+#: a constant does not do. It runs whole on the simulator
+#: (tests/sim/test_closed_loop_routine.py) and its leaves on fakes
+#: (tests/behaviours/test_centre_and_hook_search.py).
+NEEDS_A_WORLD = {"tube-routine-closed"}
+
+
+@pytest.mark.parametrize("name", sorted(set(TASKS) - NEEDS_A_WORLD))
 def test_each_task_runs_to_success_on_the_fakes_in_its_modes(planner: Planner, name: str) -> None:
     root = build_task(name, planner)
     robot = make_robot(start=planner.resolve_pose("home"))

@@ -1,0 +1,321 @@
+"""Hook the tube's end on its pin, tug to check it seated, search if not: :class:`HookWithSearch`.
+
+The open-loop :class:`~cavs_tasks.behaviours.motions.HookOnPin` lowers hook
+B where the plan says the tube's end is (Sec. V-C, step 5). On a tube it does
+not know, the end is a few millimetres off: how much of the tube slid
+through the fingers in LC, and how far the held pieces stretched, depend on
+the friction and EA the plan only guesses. A miss looks like a success to the
+arm, and releasing then drops the tube.
+
+This leaf lowers the hook, then *tugs*: it steps the fingers back along the
+tube, away from the pin, in SC, reading the wrist after each step. If the
+hook is on the pin, once the eye's slack is taken up the short tail between
+the fingers and the pin stretches and the pull toward the cylinder falls
+sharply. The piece behind the fingers slackens too, so the pull falls a
+little on a miss as well; what tells them apart is the stiffness. The tail is
+about 8 mm long, the piece back to the cylinder about 150 mm (the packaged
+plate), so one :data:`TUG_STEP_M` step changes the pull by 0.9-1.6 N on a
+seated hook and by under 0.09 N on a miss (EA 14-26 N): a fall of
+``seat_drop`` N within one step is a seated hook. If the
+tug reaches ``max_tug`` without that fall, the hook missed: the leaf raises
+the hook clear, moves it by the next offset of a search along the tube
+(0, -step, +step, -2 step, ...) and tries again, at most ``tries`` times. Each
+try is reported in the feedback message.
+
+Only the robot's streams are read: the wrist wrench and the arm pose. Where
+the pin is comes from the plan, never from the simulator.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from py_trees.common import Status
+from py_trees.ports import PortInformation
+
+from cavs_tasks.behaviours.base import (
+    CavsBehaviour,
+    count_check,
+    inputs,
+    number_check,
+    ports,
+    require,
+)
+from cavs_tasks.behaviours.motions import TubePlanner
+from cavs_tasks.behaviours.slide_until import PullFilter
+from cavs_tasks.drivers.base import MotionState, Pose, Robot, WristWrench
+from cavs_tasks.errors import ConfigError, DriverError
+
+__all__ = ["TUG_STEP_M", "TUG_WINDOW", "HookWithSearch", "search_offsets"]
+
+TUG_WINDOW = 4
+"""Wrist readings averaged at each stand-still of the tug, samples (one a
+tree tick). Four readings of the simulated sensor's 0.1 N noise: 0.05 N sd
+per axis, 0.07 N for the change of two means, so the default 0.4 N fall is
+over five of those."""
+
+TUG_STEP_M = 0.0005
+"""One step of the tug, m. Once the eye's slack is taken up, a step stretches
+an 8 mm tail of EA 14-26 N (the default band) by 0.5 mm: 0.9-1.6 N, so the
+fall is seen within one step and the tail's tension stays below the 4 N at
+which a hook slides off its pin."""
+
+
+def search_offsets(step: float, tries: int) -> list[float]:
+    """The search along the tube: 0, -step, +step, -2 step, +2 step, ..., ``tries`` of them, m."""
+    out = [0.0]
+    k = 1
+    while len(out) < tries:
+        out.append(-k * step)
+        if len(out) < tries:
+            out.append(k * step)
+        k += 1
+    return out
+
+
+def _tool_x(q: tuple[float, float, float, float]) -> tuple[float, float]:
+    x, y, z, w = q
+    ax, ay = 1 - 2 * (y * y + z * z), 2 * (x * y + z * w)
+    n = math.hypot(ax, ay)
+    if n < 1e-9:
+        raise ConfigError("arm.orientation", "a tool x axis off the vertical", q)
+    return ax / n, ay / n
+
+
+class HookWithSearch(CavsBehaviour):
+    """Lower hook B on pin B, tug to check it seated, and search along the tube on a miss (SC).
+
+    SUCCESS when a tug shows the hook seated (``tries_used`` and
+    ``offset_m`` on the output ports); FAILURE with every try's result when
+    none did, with the tube still held (never released on a miss).
+
+    Args:
+        tries: Most lowerings.
+        search_step: Offset between tries along the tube, m.
+        max_tug: Farthest the tug steps back, m: the eye's slack both ways.
+        seat_drop: Fall of the pull within one tug step that shows the hook seated, N.
+        tug_speed: Speed of the tug's steps, m/s.
+        name: Node name.
+        behaviour_class_name: XML tag (set by the parser).
+
+    Setup kwargs: ``robot`` (with ``wrench``), ``planner``.
+    """
+
+    PORTS = inputs(
+        # 9 tries of 2 mm: +-8 mm along the tube, twice the largest miss of the
+        # open-loop hook on the default band's draws (README, "Closed-loop leaves").
+        tries=(
+            PortInformation(
+                int, required=False, default_value=9, description="most lowerings of hook B"
+            ),
+            count_check(1, 20),
+        ),
+        # 2 mm: a hook that hooks within 1.5 mm of the pin's axis (the band's
+        # tightest) and lands 1 mm to one side catches over 2.2 mm along it.
+        search_step=(
+            PortInformation(
+                float,
+                required=False,
+                default_value=0.002,
+                description="offset between tries along the tube, m",
+            ),
+            number_check(0.0, 0.01, lo_open=True, unit="m"),
+        ),
+        # 6 mm: a 9 mm eye on a 4 mm pin has 5 mm of slack, plus a step.
+        max_tug=(
+            PortInformation(
+                float,
+                required=False,
+                default_value=0.006,
+                description="farthest the tug steps back, m",
+            ),
+            number_check(0.0, 0.02, lo_open=True, unit="m"),
+        ),
+        seat_drop=(
+            PortInformation(
+                float,
+                required=False,
+                default_value=0.4,
+                description="fall of the pull within one tug step that shows the hook seated, N",
+            ),
+            number_check(0.0, 4.0, lo_open=True, unit="N"),
+        ),
+        tug_speed=(
+            PortInformation(
+                float,
+                required=False,
+                default_value=0.005,
+                description="speed of the tug's steps, m/s",
+            ),
+            number_check(0.0, 0.05, lo_open=True, unit="m/s"),
+        ),
+    )
+    OUTPUT_PORTS = ports(
+        tries_used=PortInformation(int, description="lowerings until the hook seated"),
+        offset_m=PortInformation(float, description="the search offset it seated at, m"),
+    )
+
+    def __init__(
+        self,
+        tries: int | None = None,
+        search_step: float | None = None,
+        max_tug: float | None = None,
+        seat_drop: float | None = None,
+        tug_speed: float | None = None,
+        name: str = "",
+        behaviour_class_name: str | None = None,
+    ) -> None:
+        super().__init__(
+            name,
+            behaviour_class_name,
+            tries=tries,
+            search_step=search_step,
+            max_tug=max_tug,
+            seat_drop=seat_drop,
+            tug_speed=tug_speed,
+        )
+        self._robot: Robot | None = None
+        self._planner: TubePlanner | None = None
+        self._values: dict[str, Any] = {}
+        self._phase = ""
+        self._offsets: list[float] = []
+        self._try = 0
+        self._over_clear: Pose | None = None
+        self._over_down: Pose | None = None
+        self._u = (1.0, 0.0)
+        self._filter = PullFilter(TUG_WINDOW)
+        self._ref = (0.0, 0.0)
+        self._last = (0.0, 0.0)
+        self._tugged = 0.0
+        self._results: list[str] = []
+        self._moving = False
+
+    def bind(self, kwargs: Mapping[str, Any]) -> None:
+        """Take ``robot`` and ``planner``."""
+        self._robot = require(self.name, kwargs, "robot", Robot)
+        self._planner = require(self.name, kwargs, "planner", TubePlanner)
+
+    def _wrench(self) -> WristWrench:
+        assert self._robot is not None
+        if self._robot.wrench is None:
+            raise ConfigError(f"{self.name}.setup(robot=...)", "a robot with a wrist wrench", None)
+        return self._robot.wrench
+
+    def begin(self) -> None:
+        """Plan the nominal hooking and send the first lowering."""
+        assert self._robot is not None and self._planner is not None
+        self._values = v = self.read_inputs()
+        self._wrench()
+        clear_start, over_clear, over_down = self._planner.hook_on_pin(self._robot.arm.pose())
+        self._over_clear, self._over_down = over_clear, over_down
+        self._u = _tool_x(over_clear.orientation)
+        self._offsets = search_offsets(v["search_step"], v["tries"])
+        self._try = 0
+        self._results = []
+        self._send([clear_start, *self._at(0)], self._planner.speed("hook"))
+
+    def _at(self, k: int) -> list[Pose]:
+        """The try-``k`` poses over the pin and down on it."""
+        assert self._over_clear is not None and self._over_down is not None
+        off = self._offsets[k]
+        out = []
+        for pose in (self._over_clear, self._over_down):
+            x, y, z = pose.position
+            out.append(Pose((x + off * self._u[0], y + off * self._u[1], z), pose.orientation))
+        return out
+
+    def _send(self, waypoints: list[Pose], speed: float) -> None:
+        assert self._robot is not None
+        self._robot.arm.move_along(waypoints, speed)
+        self._moving = True
+        self._phase = "lower"
+
+    def _arrived(self) -> bool:
+        assert self._robot is not None
+        status = self._robot.arm.status()
+        if status.state is MotionState.RUNNING:
+            return False
+        self._moving = False
+        if status.state is not MotionState.SUCCEEDED:
+            raise DriverError(
+                "arm.motion", "a completed hooking motion", status.reason or status.state.value
+            )
+        return True
+
+    def poll(self) -> Status:
+        """Lower, read, tug step by step; search on a miss."""
+        assert self._robot is not None and self._planner is not None
+        if self._phase in ("lower", "step"):
+            if not self._arrived():
+                return Status.RUNNING
+            if self._phase == "lower":
+                self._tugged = 0.0
+                self._phase = "tare"
+            else:
+                self._phase = "read"
+            self._filter = PullFilter(TUG_WINDOW)
+        self._filter.add(self._wrench(), self.name)
+        if not self._filter.full:
+            self.feedback_message = f"try {self._try + 1}: reading the wrist"
+            return Status.RUNNING
+        if self._phase == "tare":
+            self._ref = self._last = self._filter.mean()
+            return self._step_back()
+        fall, self._last = self._fall(self._last), self._filter.mean()
+        v = self._values
+        if fall >= v["seat_drop"]:
+            self._results.append(
+                f"try {self._try + 1} at {self._offsets[self._try] * 1000:+.1f} mm: seated "
+                f"(pull fell {fall:.2f} N in one step, after a {self._tugged * 1000:.1f} mm tug)"
+            )
+            self.write_output("tries_used", self._try + 1)
+            self.write_output("offset_m", self._offsets[self._try])
+            self.feedback_message = "hook B seated: " + "; ".join(self._results)
+            return Status.SUCCESS
+        if self._tugged + 1e-9 < v["max_tug"]:
+            return self._step_back()
+        self._results.append(
+            f"try {self._try + 1} at {self._offsets[self._try] * 1000:+.1f} mm: missed "
+            f"(pull fell {self._fall(self._ref):.2f} N over a {self._tugged * 1000:.1f} mm tug)"
+        )
+        self._try += 1
+        if self._try >= len(self._offsets):
+            return self.fail("hook B did not seat: " + "; ".join(self._results))
+        x, y, _ = self._robot.arm.pose().position
+        assert self._over_clear is not None
+        up = Pose((x, y, self._over_clear.position[2]), self._over_clear.orientation)
+        self._send([up, *self._at(self._try)], self._planner.speed("hook"))
+        self.feedback_message = self._results[-1]
+        return Status.RUNNING
+
+    def _fall(self, ref: tuple[float, float]) -> float:
+        """How far the pull has fallen from ``ref`` along the pull's direction before the tug, N."""
+        fx, fy = self._filter.mean()
+        rx, ry = self._ref
+        dx, dy = fx - ref[0], fy - ref[1]
+        norm = math.hypot(rx, ry)
+        if norm <= 0.0:
+            return 0.0
+        return -(dx * rx + dy * ry) / norm
+
+    def _step_back(self) -> Status:
+        """One tug step back along the tube, away from the pin."""
+        assert self._robot is not None
+        step = min(TUG_STEP_M, self._values["max_tug"] - self._tugged)
+        pose = self._robot.arm.pose()
+        x, y, z = pose.position
+        target = Pose((x - step * self._u[0], y - step * self._u[1], z), pose.orientation)
+        self._robot.arm.move_to(target, self._values["tug_speed"])
+        self._tugged += step
+        self._moving = True
+        self._phase = "step"
+        self.feedback_message = f"try {self._try + 1}: tugging, {self._tugged * 1000:.1f} mm"
+        return Status.RUNNING
+
+    def end(self, new_status: Status) -> None:
+        """Cancel the arm if pre-empted while it moves."""
+        if new_status is Status.INVALID and self._moving and self._robot is not None:
+            self._moving = False
+            self._robot.arm.cancel()

@@ -1,0 +1,170 @@
+"""CentreOnTube and HookWithSearch on the fakes: each decision made from the robot's streams alone.
+
+The fakes model no tube: a test plays the world's part by changing what the
+fake cameras or the fake wrist read once the leaf has moved.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from py_trees.common import Status
+
+from cavs_tasks.behaviours import CentreOnTube, HookWithSearch
+from cavs_tasks.behaviours.centre import tool_y_in_plane
+from cavs_tasks.behaviours.hook_search import search_offsets
+from cavs_tasks.drivers.base import Finger
+from cavs_tasks.task.plan import Planner
+from cavs_tasks.testing import FakeWrench, make_robot
+from cavs_tasks.testing.rig import FakeRobot
+
+L, RT = Finger.LEFT, Finger.RIGHT
+DT = 1 / 30
+
+
+def _tick(leaf: CentreOnTube | HookWithSearch, robot: FakeRobot) -> Status:
+    robot.clock.advance(DT)
+    leaf.tick_once()
+    return leaf.status
+
+
+def _until_done(leaf: CentreOnTube | HookWithSearch, robot: FakeRobot, limit: int = 3000) -> Status:
+    """Tick until the leaf ends (a further tick would start it again)."""
+    for _ in range(limit):
+        status = _tick(leaf, robot)
+        if status is not Status.RUNNING:
+            return status
+    return Status.RUNNING
+
+
+def _centre_rig(planner: Planner, contact: dict[Finger, float]) -> FakeRobot:
+    return make_robot(
+        start=planner.resolve_pose("grasp"),
+        contact_m=contact,
+        finger_positions={L: 0.020, RT: 0.020},
+        arm_moves=True,
+    )
+
+
+def test_a_centred_tube_is_felt_once_and_left_clearance_clear(planner: Planner) -> None:
+    robot = _centre_rig(planner, {L: 0.004, RT: 0.004})
+    leaf = CentreOnTube()
+    leaf.setup(**robot.setup_kwargs(planner))
+    assert _until_done(leaf, robot) is Status.SUCCESS
+    assert "after 1 probe(s)" in leaf.feedback_message
+    assert robot.arm.calls == []  # centred: the arm never moved
+    for f in (L, RT):
+        assert robot.gripper.positions()[f] == pytest.approx(0.006, abs=1e-4)  # 4 mm + 2 mm
+
+
+def test_an_offset_tube_moves_the_tool_by_the_felt_offset(planner: Planner) -> None:
+    contact = {L: 0.009, RT: -0.001}  # the tube 5 mm toward the left finger
+    robot = _centre_rig(planner, contact)
+    start = robot.arm.pose()
+    leaf = CentreOnTube()
+    leaf.setup(**robot.setup_kwargs(planner))
+    status = Status.RUNNING
+    for _ in range(800):
+        status = _tick(leaf, robot)
+        if robot.arm.calls and contact[L] != 0.004:
+            contact.update({L: 0.004, RT: 0.004})  # the tool has moved over the tube
+        if status is not Status.RUNNING:
+            break
+    assert status is Status.SUCCESS, leaf.feedback_message
+    assert "after 2 probe(s); offsets +5." in leaf.feedback_message
+    (call,) = robot.arm.calls
+    ux, uy = tool_y_in_plane(start.orientation)
+    moved = [a - b for a, b in zip(call.waypoints[-1].position, start.position, strict=True)]
+    assert moved[0] == pytest.approx(0.005 * ux, abs=6e-4)
+    assert moved[1] == pytest.approx(0.005 * uy, abs=6e-4)
+    assert moved[2] == pytest.approx(0.0)
+
+
+def test_a_tube_that_stays_off_fails_after_its_tries(planner: Planner) -> None:
+    robot = _centre_rig(planner, {L: 0.009, RT: -0.001})  # the fake tube never moves
+    leaf = CentreOnTube(tries=2)
+    leaf.setup(**robot.setup_kwargs(planner))
+    assert _until_done(leaf, robot) is Status.FAILURE
+    assert "still +5." in leaf.feedback_message and "after 2 probes" in leaf.feedback_message
+
+
+def test_no_tube_between_the_fingers_fails_with_the_reason(planner: Planner) -> None:
+    robot = _centre_rig(planner, {L: -0.010, RT: -0.010})  # beyond the -4 mm travel limit
+    leaf = CentreOnTube()
+    leaf.setup(**robot.setup_kwargs(planner))
+    assert _until_done(leaf, robot) is Status.FAILURE
+    assert "neither finger touched the tube" in leaf.feedback_message
+
+
+def test_a_tube_beyond_the_largest_offset_is_refused(planner: Planner) -> None:
+    robot = _centre_rig(planner, {L: 0.019, RT: -0.011})  # 15 mm off: the right finger cannot reach
+    leaf = CentreOnTube(max_offset=0.010)
+    leaf.setup(**robot.setup_kwargs(planner))
+    assert _until_done(leaf, robot) is Status.FAILURE
+    assert "beyond the 10 mm allowed" in leaf.feedback_message
+    assert robot.arm.calls == []
+
+
+PULL = (-1.0, 0.2, 0.0)  # toward the cylinder, plus a bias, N
+
+
+def _hook_rig(planner: Planner) -> tuple[FakeRobot, FakeWrench]:
+    wrench = FakeWrench(PULL)
+    robot = make_robot(start=planner.nominal_start("hook_on_pin"), wrench=wrench, arm_moves=True)
+    return robot, wrench
+
+
+def test_search_offsets_alternate_about_the_plan() -> None:
+    assert search_offsets(0.002, 5) == pytest.approx([0.0, -0.002, 0.002, -0.004, 0.004])
+
+
+def test_a_hook_that_never_seats_fails_after_every_try_with_each_reported(planner: Planner) -> None:
+    robot, _ = _hook_rig(planner)
+    leaf = HookWithSearch(tries=3)
+    leaf.setup(**robot.setup_kwargs(planner))
+    assert _until_done(leaf, robot) is Status.FAILURE
+    message = leaf.feedback_message
+    for k, off in enumerate(("+0.0", "-2.0", "+2.0"), start=1):
+        assert f"try {k} at {off} mm: missed" in message
+    assert robot.friction.holds == 0  # the grip is never let go on a miss
+
+
+def test_a_sharp_fall_during_a_tug_is_a_seated_hook(planner: Planner) -> None:
+    robot, wrench = _hook_rig(planner)
+    leaf = HookWithSearch()
+    leaf.setup(**robot.setup_kwargs(planner))
+    status = Status.RUNNING
+    for _ in range(3000):
+        status = _tick(leaf, robot)
+        if "try 2: tugging, 1.5 mm" in leaf.feedback_message:
+            wrench.set((-0.3, 0.2, 0.0))  # the tail takes 0.7 N: the eye bears on the pin
+        if status is not Status.RUNNING:
+            break
+    assert status is Status.SUCCESS, leaf.feedback_message
+    assert "try 1 at +0.0 mm: missed" in leaf.feedback_message
+    assert "try 2 at -2.0 mm: seated (pull fell 0.69 N in one step" in leaf.feedback_message
+    # Try 2 was lowered 2 mm back along the tube from the planned pose.
+    planned = planner.hook_on_pin(planner.nominal_start("hook_on_pin"))[-1].position
+    lowered = [c for c in robot.arm.calls if len(c.waypoints) == 3][-1].waypoints[-1].position
+    assert math.dist(planned, lowered) == pytest.approx(0.002, abs=1e-6)
+
+
+def test_a_slow_fall_is_not_a_seated_hook(planner: Planner) -> None:
+    # 0.1 N a step: the piece behind the fingers slackening, not a hooked tail.
+    robot, wrench = _hook_rig(planner)
+    leaf = HookWithSearch(tries=1)
+    leaf.setup(**robot.setup_kwargs(planner))
+    last = ""
+    force = PULL[0]
+    statuses = []
+    for _ in range(2000):
+        statuses.append(_tick(leaf, robot))
+        if leaf.feedback_message != last and "tugging" in leaf.feedback_message:
+            last = leaf.feedback_message
+            force += 0.1
+            wrench.set((force, 0.2, 0.0))
+        if statuses[-1] is not Status.RUNNING:
+            break
+    assert statuses[-1] is Status.FAILURE
+    assert "try 1 at +0.0 mm: missed" in leaf.feedback_message

@@ -1,0 +1,91 @@
+"""The closed-loop tube routine on worlds drawn from the default band (issue 13).
+
+Each test runs a whole routine on the planar simulator with a drawn world the
+tree never sees, and checks that one closed-loop leaf decided the outcome:
+the open-loop leaf in its place fails on the same draw.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from cavs_tasks.band import load_band
+from cavs_tasks.drivers.sim import SimConfig
+from cavs_tasks.runtime.runner import RunResult, RunSettings
+from cavs_tasks.runtime.session import sim_runner
+from cavs_tasks.trees.tasks import task_file
+
+#: A draw with the tube laid 0.8 mm and 1.1 deg off: 3.2 mm sideways at the grasp.
+OFF_TUBE_SEED = 41
+#: A draw whose first lowering of hook B misses pin B by 2.4 mm (tolerance 2.1 mm).
+HOOK_MISS_SEED = 3
+
+
+def _run(seed: int, *, task: str | None = None, tree: Path | None = None):  # type: ignore[no-untyped-def]
+    draw = load_band(None).draw(seed)
+    runner, world = sim_runner(
+        task=task or "tube-routine",
+        tree_file=tree,
+        seed=seed,
+        draw=draw,
+        settings=RunSettings(max_time_s=300.0),
+    )
+    result: RunResult = runner.run()
+    messages = {
+        node.name: node.feedback_message for node in runner.root.iterate() if node.feedback_message
+    }
+    return result, world, messages
+
+
+def test_centring_by_touch_grasps_a_tube_the_plan_has_wrong() -> None:
+    result, _, messages = _run(OFF_TUBE_SEED, task="tube-routine-closed")
+    assert result.outcome == "success", result.reasons
+    assert "centred on the tube after 2 probe(s)" in messages["Grasp/Centre"]
+    # The same draw with the open-loop grasp: a finger at its travel limit, never SC.
+    open_loop, _, _ = _run(OFF_TUBE_SEED, task="tube-routine-sensed")
+    assert open_loop.outcome == "failure"
+    assert any("Grasp/WaitMode: timed out" in r for r in open_loop.reasons)
+
+
+def test_a_missed_hook_is_found_by_the_search_and_the_tug_tells_seated_from_missed() -> None:
+    result, world, messages = _run(HOOK_MISS_SEED, task="tube-routine-closed")
+    assert result.outcome == "success", result.reasons
+    kinds = [e.kind for e in world.tube.events]
+    assert "hook_b_miss" in kinds and kinds.index("hook_b_miss") < kinds.index("hook_b_on")
+    hook = messages["Hook/HookTube"]
+    assert "try 1 at +0.0 mm: missed" in hook and ": seated (" in hook
+
+
+def test_a_hook_that_never_seats_fails_with_the_tube_held_not_dropped(tmp_path: Path) -> None:
+    xml = task_file("tube-routine-closed").read_text()
+    one_try = tmp_path / "one_try.xml"
+    one_try.write_text(
+        xml.replace(
+            '<HookWithSearch name="HookTube"/>', '<HookWithSearch name="HookTube" tries="1"/>'
+        )
+    )
+    result, world, _ = _run(HOOK_MISS_SEED, tree=one_try)
+    assert result.outcome == "failure"
+    assert any("hook B did not seat: try 1 at +0.0 mm: missed" in r for r in result.reasons)
+    assert world.tube.held  # never released on a miss
+    assert not [e for e in world.tube.events if e.kind == "drop"]
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_closed_loop_routine_succeeds_in_the_nominal_world(seed: int) -> None:
+    runner, _ = sim_runner(task="tube-routine-closed", seed=seed)
+    result = runner.run()
+    assert result.outcome == "success", result.reasons
+
+
+def test_a_tube_out_of_reach_of_both_fingers_fails_the_grasp_with_the_reason() -> None:
+    config = SimConfig(tube_offset_m=0.020)  # 20 mm aside: under a finger opened to 20 mm
+    runner, world = sim_runner(task="tube-routine-closed", config=config)
+    result = runner.run()
+    assert result.outcome == "failure"
+    assert any(
+        "Grasp/Centre: probe 1: neither finger touched the tube" in r for r in result.reasons
+    ), result.reasons
+    assert not world.tube.held
