@@ -240,12 +240,12 @@ def _band_file(text: str) -> str | None:
 def _draw(band_arg: str, seed: int, scene_file: str | None) -> tuple[Any, dict[str, Any]]:
     """The world ``seed`` draws from the band, and what the run's summary says of it."""
     from cavs_tasks.band import PENDING, load_band
-    from cavs_tasks.band.feasibility import hook_margin
+    from cavs_tasks.band.feasibility import band_safe_squeeze, hook_margin
     from cavs_tasks.task.scene import load_scene
 
     band = load_band(_band_file(band_arg))
     draw = band.draw(seed)
-    margin = hook_margin(draw, load_scene(scene_file))
+    margin = hook_margin(draw, load_scene(scene_file), squeeze_r_img=band_safe_squeeze(band))
     return draw, {
         "band": band.name,
         "band_source": band.source,
@@ -341,7 +341,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 
 def _cmd_band(args: argparse.Namespace) -> int:
     from cavs_tasks.band import PENDING, load_band
-    from cavs_tasks.band.feasibility import feasibility_table
+    from cavs_tasks.band.feasibility import band_safe_squeeze, feasibility_table
     from cavs_tasks.campaign.stats import binned_share
 
     band = load_band(_band_file(args.band))
@@ -350,12 +350,15 @@ def _cmd_band(args: argparse.Namespace) -> int:
     drawn = [band.draw(s).values for s in range(draws)]
     flags = [not m.feasible for m in table.values()]
     sc_flags = [m.needed_n > m.sc_grip_n for m in table.values()]
+    force_flags = [m.needed_n > m.best_grip_n for m in table.values()]
     report: dict[str, Any] = {
         "band": band.name,
         "source": band.source,
         "draws": draws,
         "infeasible_share": round(sum(flags) / draws, 4),
+        "safe_squeeze_r_img": round(band_safe_squeeze(band), 4),
         "beyond_sc_target_share": round(sum(sc_flags) / draws, 4),
+        "beyond_overload_force_share": round(sum(force_flags) / draws, 4),
         "quantities": {},
     }
     for name, q in band.quantities.items():
@@ -378,8 +381,10 @@ def _cmd_band(args: argparse.Namespace) -> int:
         return EXIT_SUCCESS
     print(f"band {band.name} ({band.source}): {draws} draws")
     print(
-        f"infeasible (hook B needs more pull than the best grip below overload): "
-        f"{report['infeasible_share'] * 100:.1f} %; beyond the SC target's grip: "
+        f"infeasible (hook B needs more pull than the grip at the safe squeeze, r_img "
+        f"{report['safe_squeeze_r_img']:.3f}): {report['infeasible_share'] * 100:.1f} %; "
+        f"beyond the grip at the overload force: "
+        f"{report['beyond_overload_force_share'] * 100:.1f} %; beyond the SC target's grip: "
         f"{report['beyond_sc_target_share'] * 100:.1f} %"
     )
     print(

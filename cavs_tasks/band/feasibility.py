@@ -15,14 +15,20 @@ without overloading a CAVS.
   ``C``, and the tube stretches at most ``L * C / EA`` in all. The draw is
   infeasible when ``EA * ((l_route - tol) / L - 1) > C``.
 - ``C`` is the two-finger friction capacity of eq. (1) against a pull along
-  the tube (lateral to the CAVS), each finger squeezed to the overload limit
-  (2.0 N, the top of Fig. 3's SC range, the referee's limit), with the
-  world's friction and each CAVS's own force curve. Squeezing harder
-  overloads a finger, which is a failure in its own right.
+  the tube (lateral to the CAVS), with the world's friction and each CAVS's
+  own force curve, each finger squeezed to the **safe squeeze** of the band
+  (:func:`band_safe_squeeze`): the highest r_img target that overloads no
+  CAVS the band allows. A robot reads r_img, not force; a CAVS whose SC
+  reference reads 3 % high and whose Fig. 3 force is 10 % above nominal
+  reaches the 2.0 N overload at a reading of 1.064, so no tree that cannot
+  tell its CAVS apart may squeeze past that (the default band). In each
+  world the squeeze presses each finger by its own truth (its calibration
+  error and force curve).
 
-The same bound at the SC target's squeeze (r_img 1.00, the routine's hold)
-instead of the overload limit is reported alongside (:func:`hook_margin`),
-to show how much of the band needs squeezing past SC.
+Two bounds are reported alongside (:class:`HookMargin`): the grip with each
+finger squeezed exactly to the 2.0 N overload force (what a robot that knew
+its CAVS's true force could do: ``best_grip_n``) and at the SC target's
+squeeze (r_img 1.00, the open-loop routine's hold: ``sc_grip_n``).
 """
 
 from __future__ import annotations
@@ -34,14 +40,15 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from cavs_tasks.band.band import WorldBand, WorldDraw
+from cavs_tasks.band.band import WorldBand, WorldDraw, load_band
 from cavs_tasks.band.world import sim_world
 from cavs_tasks.drivers.sim.config import SimConfig
+from cavs_tasks.model.limits import safe_squeeze_r_img
 from cavs_tasks.model.mechanics import ForceCurve, friction_capacity
 from cavs_tasks.task.route import Circle, taut_route
 from cavs_tasks.task.scene import Scene, load_scene
 
-__all__ = ["HookMargin", "feasibility_table", "hook_margin"]
+__all__ = ["HookMargin", "band_safe_squeeze", "feasibility_table", "hook_margin"]
 
 #: Points of the SC-branch table the limit's deformation is read from: 0.25 um apart.
 SC_TABLE_SIZE = 2001
@@ -53,18 +60,22 @@ class HookMargin:
 
     Args:
         needed_n: Least uniform tension that brings hook B within tolerance of pin B.
-        best_grip_n: Largest pull the two fingers hold at the overload limit.
+        best_grip_n: Largest pull the two fingers hold at the overload force.
         sc_grip_n: Largest pull they hold at the SC target (r_img 1.00).
+        safe_grip_n: Largest pull they hold at the band's safe squeeze.
+        squeeze_r_img: That squeeze, r_img fraction.
     """
 
     needed_n: float
     best_grip_n: float
     sc_grip_n: float
+    safe_grip_n: float
+    squeeze_r_img: float
 
     @property
     def feasible(self) -> bool:
-        """Whether the best grip can seat hook B (the criterion)."""
-        return self.needed_n <= self.best_grip_n
+        """Whether the grip at the safe squeeze can seat hook B (the criterion)."""
+        return self.needed_n <= self.safe_grip_n
 
     @property
     def reason(self) -> str:
@@ -72,13 +83,28 @@ class HookMargin:
         if self.feasible:
             return ""
         return (
-            f"infeasible: seating hook B needs {self.needed_n:.2f} N of pull, the best grip "
-            f"below overload holds {self.best_grip_n:.2f} N"
+            f"infeasible: seating hook B needs {self.needed_n:.2f} N of pull, the grip at the "
+            f"safe squeeze (r_img {self.squeeze_r_img:.3f}) holds {self.safe_grip_n:.2f} N"
         )
 
 
+def band_safe_squeeze(band: WorldBand) -> float:
+    """The highest SC target no CAVS of ``band`` is overloaded at, r_img fraction.
+
+    :func:`~cavs_tasks.model.limits.safe_squeeze_r_img` at the band's largest
+    calibration error (reading low) and largest force factor, over both fingers.
+    """
+    q = band.quantities
+    error = max(0.0, *(q[f"calibration_error_{f}"].high for f in ("left", "right")))
+    scale = max(1.0, *(q[f"cavs_force_{f}"].high for f in ("left", "right")))
+    return safe_squeeze_r_img(error, scale)
+
+
 def hook_margin(
-    draw: WorldDraw, scene: Scene | None = None, base: SimConfig | None = None
+    draw: WorldDraw,
+    scene: Scene | None = None,
+    base: SimConfig | None = None,
+    squeeze_r_img: float | None = None,
 ) -> HookMargin:
     """The hook-seating criterion for one drawn world (no simulation).
 
@@ -86,7 +112,10 @@ def hook_margin(
         draw: The world.
         scene: The nominal scene (the packaged plate if None).
         base: Physics the band does not draw.
+        squeeze_r_img: The band's safe squeeze (:func:`band_safe_squeeze`);
+            the default band's if None.
     """
+    squeeze = _default_squeeze() if squeeze_r_img is None else squeeze_r_img
     world_scene, cfg = sim_world(draw, scene or load_scene(), base)
     circle = Circle(
         world_scene.cylinder.center, (world_scene.cylinder.diameter + world_scene.tube.diameter) / 2
@@ -99,14 +128,23 @@ def hook_margin(
     needed = max(0.0, cfg.tube.axial_stiffness_n * strain)
     limit = cfg.force_curve.f_sc_top_n
     d_sc = cfg.geometry.d_sc_mm
-    best = sc = 0.0
-    for k in cfg.spread.force_scale:
+    errors = (draw.values["calibration_error_left"], draw.values["calibration_error_right"])
+    best = sc = safe = 0.0
+    for k, error in zip(cfg.spread.force_scale, errors, strict=True):
         curve = cfg.force_curve.scaled(k) if k != 1.0 else cfg.force_curve
         # Finger force k F(d) reaches the limit where the shared curve F reaches limit / k.
         d_limit = _sc_deformation(cfg.force_curve, limit / k)
         best += friction_capacity(d_limit, math.pi / 2, cfg.friction, curve)
         sc += friction_capacity(d_sc, math.pi / 2, cfg.friction, curve)
-    return HookMargin(needed, best, sc)
+        # A reading of ``squeeze`` is a true r_img squeeze (1 + e) on this finger.
+        d_safe = cfg.geometry.deformation(squeeze * (1.0 + error))
+        safe += friction_capacity(d_safe, math.pi / 2, cfg.friction, curve)
+    return HookMargin(needed, best, sc, safe, squeeze)
+
+
+@functools.lru_cache(maxsize=1)
+def _default_squeeze() -> float:
+    return band_safe_squeeze(load_band())
 
 
 @functools.lru_cache(maxsize=8)
@@ -134,4 +172,5 @@ def feasibility_table(
     """The criterion for every seed in ``seeds``, from the band alone."""
     scene = scene or load_scene()
     base = SimConfig()
-    return {seed: hook_margin(band.draw(seed), scene, base) for seed in seeds}
+    squeeze = band_safe_squeeze(band)
+    return {seed: hook_margin(band.draw(seed), scene, base, squeeze) for seed in seeds}

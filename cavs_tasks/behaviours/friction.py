@@ -139,6 +139,8 @@ class SetFrictionMode(CavsBehaviour):
     Args:
         mode: "LC" (slide) or "SC" (hold).
         fingers: "both" (default), "left" or "right".
+        r_target: An SC hold squeezed past r_img 1.00 (the friction loop
+            refuses it for LC and at or above the overload warning).
         name: Node name.
         behaviour_class_name: XML tag (set by the parser).
 
@@ -151,6 +153,15 @@ class SetFrictionMode(CavsBehaviour):
             friction_mode_check(),
         ),
         fingers=(PortInformation(str, required=False, default_value="both"), finger_set_check()),
+        r_target=(
+            PortInformation(
+                float,
+                required=False,
+                description="an SC hold squeezed harder: r_img from 1.00 up to the overload "
+                "warning (1.07 at most); SC only",
+            ),
+            number_check(1.0, 1.07),
+        ),
     )
     OUTPUT_PORTS = ports()
 
@@ -158,10 +169,11 @@ class SetFrictionMode(CavsBehaviour):
         self,
         mode: FrictionMode | str | None = None,
         fingers: str | None = None,
+        r_target: float | None = None,
         name: str = "",
         behaviour_class_name: str | None = None,
     ) -> None:
-        super().__init__(name, behaviour_class_name, mode=mode, fingers=fingers)
+        super().__init__(name, behaviour_class_name, mode=mode, fingers=fingers, r_target=r_target)
         self._board = self.attach_blackboard_client(name=f"{self.name} (target mode)")
         for key in keys.TARGET_MODE.values():
             self._board.register_key(key=key, access=Access.WRITE)
@@ -177,10 +189,15 @@ class SetFrictionMode(CavsBehaviour):
         values = self.read_inputs()
         mode: FrictionMode = values["mode"]
         fingers: tuple[Finger, ...] = values["fingers"]
-        self._friction.set_target(mode, fingers)
+        squeeze = values["r_target"]
+        if squeeze is None:  # a loop written before squeezes existed still works
+            self._friction.set_target(mode, fingers)
+        else:
+            self._friction.set_target(mode, fingers, r_target=squeeze)
         for finger in fingers:
             self._board.set(keys.TARGET_MODE[finger], mode)
-        self.feedback_message = f"{mode} on {', '.join(fingers)}"
+        at = "" if squeeze is None else f" at r_img {squeeze:.2f}"
+        self.feedback_message = f"{mode}{at} on {', '.join(fingers)}"
         return Status.SUCCESS
 
 

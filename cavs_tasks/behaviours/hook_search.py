@@ -60,7 +60,8 @@ TUG_STEP_M = 0.0005
 """One step of the tug, m. Once the eye's slack is taken up, a step stretches
 an 8 mm tail of EA 14-26 N (the default band) by 0.5 mm: 0.9-1.6 N, so the
 fall is seen within one step and the tail's tension stays below the 4 N at
-which a hook slides off its pin."""
+which a hook slides off its pin. The piece behind the fingers, about 150 mm,
+slackens by under 0.09 N a step."""
 
 
 def search_offsets(step: float, tries: int) -> list[float]:

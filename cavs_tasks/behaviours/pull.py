@@ -210,7 +210,7 @@ class PullReaction(CavsBehaviour):
                 default_value=1.06,
                 description="the highest SC target asked for, r_img fraction",
             ),
-            number_check(1.0, 1.074),
+            number_check(1.0, 1.07),
         ),
     )
     OUTPUT_PORTS = ports(

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from cavs_tasks.band import load_band
-from cavs_tasks.band.feasibility import hook_margin
+from cavs_tasks.band.feasibility import band_safe_squeeze, hook_margin
 
 __all__ = ["CampaignSpec", "Row", "run_draw"]
 
@@ -81,7 +81,7 @@ def _run(spec: CampaignSpec, seed: int, wall0: float) -> Row:
     band = load_band(spec.band_file)
     draw = band.draw(seed)
     scene = load_scene(spec.scene_file)
-    margin = hook_margin(draw, scene)
+    margin = hook_margin(draw, scene, squeeze_r_img=band_safe_squeeze(band))
     runner, world = sim_runner(
         task=spec.task,
         tree_file=spec.tree_file,

@@ -92,9 +92,9 @@ class ConvergenceRule:
         """
         return self.thresholds.region(mode)
 
-    def window(self, mode: FrictionMode) -> ConvergenceWindow:
-        """A fresh window judging frames against ``mode``."""
-        return ConvergenceWindow(self, mode)
+    def window(self, mode: FrictionMode, target: float | None = None) -> ConvergenceWindow:
+        """A fresh window judging frames against ``mode`` (and ``target``, an SC squeeze)."""
+        return ConvergenceWindow(self, mode, target)
 
 
 DEFAULT_CONVERGENCE = ConvergenceRule()
@@ -107,6 +107,8 @@ class ConvergenceWindow:
     Args:
         rule: The rule.
         mode: The target mode (LC or SC).
+        target: The r_img the mean must come within the margin of; the
+            mode's target by default (an SC squeeze passes its own).
 
     Raises:
         ConfigError: For TRANSITION.
@@ -114,9 +116,11 @@ class ConvergenceWindow:
 
     __slots__ = ("_frames", "_hi", "_lo", "_margin", "_target", "_values", "in_region")
 
-    def __init__(self, rule: ConvergenceRule, mode: FrictionMode) -> None:
+    def __init__(
+        self, rule: ConvergenceRule, mode: FrictionMode, target: float | None = None
+    ) -> None:
         self._lo, self._hi = rule.region(mode)
-        self._target = rule.thresholds.target(mode)
+        self._target = rule.thresholds.target(mode) if target is None else target
         self._margin = rule.margin
         self._frames = rule.frames
         self._values: deque[float] = deque(maxlen=rule.frames)

@@ -174,7 +174,7 @@ class FrictionModeControl:
         for name in fingers:
             state = self._state(name)
             state.mode, state.r_target = mode, r_target
-            state.window = self._convergence.window(mode)
+            state.window = self._convergence.window(mode, r_target)
 
     def checked_r_target(self, mode: FrictionMode, r_target: float | None) -> float:
         """The r_img a target means: the mode's, or a checked SC squeeze ``r_target``.

@@ -26,13 +26,14 @@ limit: eq. (12)'s SC limit cycle peaks near 1.08 on a stiff contact.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.model.geometry import CavsGeometry
 from cavs_tasks.model.mechanics import DEFAULT_FORCE_CURVE, ForceCurve, overload_point
 
-__all__ = ["DEFAULT_OVERLOAD", "OverloadLimit"]
+__all__ = ["DEFAULT_OVERLOAD", "OverloadLimit", "safe_squeeze_r_img"]
 
 
 @dataclass(frozen=True)
@@ -86,3 +87,31 @@ class OverloadLimit:
 
 DEFAULT_OVERLOAD = OverloadLimit()
 """The limit with the paper's numbers: 2.0 N, r_img 1.114, warning at 1.074."""
+
+
+def safe_squeeze_r_img(
+    calibration_error: float = 0.0,
+    force_scale: float = 1.0,
+    limit: OverloadLimit = DEFAULT_OVERLOAD,
+) -> float:
+    """The highest SC target that cannot overload a CAVS the robot may have, r_img fraction.
+
+    A robot reads r_img, not force. A CAVS whose SC reference was taken up to
+    ``calibration_error`` high (the reference frame of eq. (11) at true r_img
+    1 + e, so a reading r is a true r (1 + e)) and whose Fig. 3 force is up to
+    ``force_scale`` times the nominal reaches the overload force
+    (``limit.force_n``) at a reading of r_limit / (1 + e), where the nominal
+    curve gives limit.force_n / force_scale at r_limit. Never above the
+    loop's overload warning (:attr:`OverloadLimit.warn_r_img`). With the
+    default band (+-3 %, x0.9-1.1) it is 1.064.
+
+    Raises:
+        ConfigError: If the error is not in [0, 0.5), the scale not in [1, 2),
+            or the scaled limit falls below Fig. 3's SC start.
+    """
+    if not (math.isfinite(calibration_error) and 0.0 <= calibration_error < 0.5):
+        raise ConfigError("calibration_error", "a fraction in [0, 0.5)", calibration_error)
+    if not (math.isfinite(force_scale) and 1.0 <= force_scale < 2.0):
+        raise ConfigError("force_scale", "a factor in [1, 2)", force_scale)
+    r_limit = overload_point(limit.geometry, limit.curve, limit.force_n / force_scale).r_img
+    return min(r_limit / (1.0 + calibration_error), limit.warn_r_img)

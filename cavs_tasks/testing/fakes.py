@@ -532,6 +532,7 @@ class ScriptedFrictionLoop:
         self._queues: dict[Finger, deque[tuple[float, bool | None]]] = {f: deque() for f in FINGERS}
         self._r = dict.fromkeys(FINGERS, initial)
         self._target: dict[Finger, FrictionMode | None] = dict.fromkeys(FINGERS)
+        self._goal: dict[Finger, float | None] = dict.fromkeys(FINGERS)
         unseen = FingerState(
             r_img=math.nan,
             mode=FrictionMode.LC,
@@ -598,8 +599,10 @@ class ScriptedFrictionLoop:
             self.squeezes.append((r_target, tuple(fingers)))
         self.targets.append((mode, tuple(fingers)))
         for finger in fingers:
+            self._goal[finger] = r_target
+        for finger in fingers:
             self._target[finger] = mode
-            self._windows[finger] = self._rule.window(mode)
+            self._windows[finger] = self._rule.window(mode, r_target)
         self.held = False
 
     def state(self, finger: Finger) -> FingerState:
@@ -662,7 +665,7 @@ class ScriptedFrictionLoop:
         target = self._target[finger]
         if not self._follow or self.held or target is None:
             return r
-        goal = self._th.target(target)
+        goal = self._goal.get(finger) or self._th.target(target)
         if abs(goal - r) <= self._slew:
             return goal + self._ripple * self._phase
         return r + math.copysign(self._slew, goal - r)

@@ -10,9 +10,10 @@
     10 mm or more to one side at the grasp point.
   - Each LC slide is a SlideUntil that fails, with the wrist's reason, if the
     pull rises by 0.5 N (the grip drags the tube instead of sliding along it).
-  - The wrap and the hook are guarded by a PullReaction: as the pull nears
+  - The lift and the wrap are guarded by a PullReaction: as the pull nears
     half the SC capacity the tree assumes, the SC target rises toward r_img
-    1.06, below the overload warning.
+    1.06, below the overload warning. The hook holds at 1.06 from the start
+    (see step 5).
   - HookWithSearch lowers hook B, tugs to check it seated, and on a miss
     raises it and tries again along the tube (at most 9 tries, each reported).
     A hook that never seats fails the tree with the tube still held: it is
@@ -51,6 +52,7 @@
       <Guarded name="GuardedLift">
         <MoveTo name="Lift" target="lift"/>
         <FrictionModeGuard name="GuardMode"/>
+        <PullReaction name="Squeeze" bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"/>
       </Guarded>
     </Sequence>
   </BehaviorTree>
@@ -96,15 +98,18 @@
     </Sequence>
   </BehaviorTree>
 
-  <!-- Step 5: hold in SC and put the hook on the pin, stretching the tube. -->
+  <!-- Step 5: hold in SC at the largest safe squeeze, r_img 1.06, and put the hook on
+       the pin, stretching the tube, checking by a tug and searching on a miss. The
+       hook is the routine's largest pull: the plan stretches the tube to 2.2 N
+       (nominal EA times the hook strain), past the nominal grip's 2.15 N at r_img
+       1.00, and a pull reaction would lag a stretch that rises at 2-3 N/s. -->
   <BehaviorTree ID="Hook">
     <Sequence name="Hook">
-      <SetFrictionMode name="SetMode" mode="SC"/>
+      <SetFrictionMode name="SetMode" mode="SC" r_target="1.06"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedHook">
         <HookWithSearch name="HookTube"/>
         <FrictionModeGuard name="GuardMode"/>
-        <PullReaction name="Squeeze" bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"/>
       </Guarded>
     </Sequence>
   </BehaviorTree>

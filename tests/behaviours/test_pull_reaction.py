@@ -12,6 +12,7 @@ from py_trees.common import Status
 from cavs_tasks.behaviours import PullReaction, TareWrist
 from cavs_tasks.behaviours.pull import NOMINAL_SC_CAPACITY_N, REACTION_WINDOW
 from cavs_tasks.control import BangBangController, FingerTravel, FrictionModeControl
+from cavs_tasks.drivers.base import Finger
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.model.modes import FrictionMode
 from cavs_tasks.testing import FakeWrench, make_robot
@@ -128,3 +129,42 @@ def test_an_sc_squeeze_drives_the_finger_toward_it() -> None:
     assert control.update("left", 1.02).delta_mm < 0.0
     control.set_target(FrictionMode.SC, ["left"])
     assert control.update("left", 1.02).delta_mm > 0.0
+
+
+def test_set_friction_mode_passes_its_squeeze_and_wait_converges_on_it() -> None:
+    from cavs_tasks.behaviours import SetFrictionMode, WaitForFrictionMode
+
+    robot = make_robot()
+    setter = SetFrictionMode(mode="SC", r_target=1.06)
+    wait = WaitForFrictionMode(mode="SC")
+    for leaf in (setter, wait):
+        leaf.setup(**robot.setup_kwargs())
+    setter.tick_once()
+    assert setter.status is Status.SUCCESS and "SC at r_img 1.06" in setter.feedback_message
+    assert [r for r, _ in robot.friction.squeezes] == [1.06]
+    for _ in range(60):
+        robot.clock.advance(DT)
+        wait.tick_once()
+        if wait.status is not Status.RUNNING:
+            break
+    assert wait.status is Status.SUCCESS
+    assert robot.friction.state(Finger.LEFT).r_img == pytest.approx(1.06)
+
+
+def test_a_squeeze_in_lc_is_refused_by_the_loop_with_the_field() -> None:
+    from cavs_tasks.behaviours import SetFrictionMode
+
+    robot = make_robot()
+    setter = SetFrictionMode(mode="LC", r_target=1.02)
+    setter.setup(**robot.setup_kwargs())
+    setter.tick_once()
+    assert setter.status is Status.FAILURE and "r_target" in setter.feedback_message
+
+
+def test_a_convergence_window_judges_the_mean_against_the_squeeze() -> None:
+    from cavs_tasks.control import DEFAULT_CONVERGENCE
+
+    squeezed = DEFAULT_CONVERGENCE.window(FrictionMode.SC, 1.06)
+    plain = DEFAULT_CONVERGENCE.window(FrictionMode.SC)
+    results = [(squeezed.add(1.06), plain.add(1.06)) for _ in range(6)]
+    assert results[-1] == (True, False)  # 1.06 is 0.06 from 1.00: beyond the 0.04 margin
