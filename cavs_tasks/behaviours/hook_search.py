@@ -14,9 +14,11 @@ the fingers and the pin stretches and the pull toward the cylinder falls
 sharply. The piece behind the fingers slackens too, so the pull falls a
 little on a miss as well; what tells them apart is the stiffness. The tail is
 about 8 mm long, the piece back to the cylinder about 150 mm (the packaged
-plate), so one :data:`TUG_STEP_M` step changes the pull by 0.9-1.6 N on a
-seated hook and by under 0.09 N on a miss (EA 14-26 N): a fall of
-``seat_drop`` N within one step is a seated hook. If the
+plate), so one :data:`TUG_STEP_M` step changes the pull by 0.44-0.8 N on a
+seated hook and by under 0.05 N on a miss (EA 14-26 N): a fall of
+``seat_drop`` N within one step is a seated hook, and the leaf undoes that
+step so the tail is left slack (on a tail shortened by slips, one step can
+stretch it close to the hook's holding force). If the
 tug reaches ``max_tug`` without that fall, the hook missed: the leaf raises
 the hook clear, moves it by the next offset of a search along the tube
 (0, -step, +step, -2 step, ...) and tries again, at most ``tries`` times. Each
@@ -48,20 +50,25 @@ from cavs_tasks.behaviours.slide_until import PullFilter
 from cavs_tasks.drivers.base import MotionState, Pose, Robot, WristWrench
 from cavs_tasks.errors import ConfigError, DriverError
 
-__all__ = ["TUG_STEP_M", "TUG_WINDOW", "HookWithSearch", "search_offsets"]
+__all__ = ["SLIP_NOISE_M", "TUG_STEP_M", "TUG_WINDOW", "HookWithSearch", "search_offsets"]
 
-TUG_WINDOW = 4
+TUG_WINDOW = 6
 """Wrist readings averaged at each stand-still of the tug, samples (one a
-tree tick). Four readings of the simulated sensor's 0.1 N noise: 0.05 N sd
-per axis, 0.07 N for the change of two means, so the default 0.4 N fall is
-over five of those."""
+tree tick). Six readings of the simulated sensor's 0.1 N noise: 0.041 N sd
+per axis, 0.058 N for the change of two means, so the default 0.3 N fall is
+over five of those (a false seat about once in 10^7 steps)."""
 
-TUG_STEP_M = 0.0005
+SLIP_NOISE_M = 0.0005
+"""A slip estimate below this is taken as the wrist's noise, m: 0.058 N (the
+sd of a change of two 6-reading means) over the 133 N/m of a 150 mm piece of
+EA 20 N is 0.44 mm."""
+
+TUG_STEP_M = 0.00025
 """One step of the tug, m. Once the eye's slack is taken up, a step stretches
-an 8 mm tail of EA 14-26 N (the default band) by 0.5 mm: 0.9-1.6 N, so the
-fall is seen within one step and the tail's tension stays below the 4 N at
-which a hook slides off its pin. The piece behind the fingers, about 150 mm,
-slackens by under 0.09 N a step."""
+an 8 mm tail of EA 14-26 N (the default band) by 0.25 mm: 0.44-0.8 N, so the
+fall is seen within one step; a tail shortened to 2.5 mm by slips takes 1.4-2.6
+N, still below the 4 N at which a hook slides off its pin. The piece behind
+the fingers, about 150 mm, slackens by under 0.05 N a step."""
 
 
 def search_offsets(step: float, tries: int) -> list[float]:
@@ -97,6 +104,7 @@ class HookWithSearch(CavsBehaviour):
         search_step: Offset between tries along the tube, m.
         max_tug: Farthest the tug steps back, m: the eye's slack both ways.
         seat_drop: Fall of the pull within one tug step that shows the hook seated, N.
+        max_slip: Most tube the grip may have let slip through over the tries, m.
         tug_speed: Speed of the tug's steps, m/s.
         name: Node name.
         behaviour_class_name: XML tag (set by the parser).
@@ -138,10 +146,20 @@ class HookWithSearch(CavsBehaviour):
             PortInformation(
                 float,
                 required=False,
-                default_value=0.4,
+                default_value=0.3,
                 description="fall of the pull within one tug step that shows the hook seated, N",
             ),
             number_check(0.0, 4.0, lo_open=True, unit="N"),
+        ),
+        # 4 mm: half the 8 mm tail the plan leaves beyond the fingers.
+        max_slip=(
+            PortInformation(
+                float,
+                required=False,
+                default_value=0.004,
+                description="most tube slipped through the grip before giving up, m",
+            ),
+            number_check(0.0, 0.05, lo_open=True, unit="m"),
         ),
         tug_speed=(
             PortInformation(
@@ -164,6 +182,7 @@ class HookWithSearch(CavsBehaviour):
         search_step: float | None = None,
         max_tug: float | None = None,
         seat_drop: float | None = None,
+        max_slip: float | None = None,
         tug_speed: float | None = None,
         name: str = "",
         behaviour_class_name: str | None = None,
@@ -175,6 +194,7 @@ class HookWithSearch(CavsBehaviour):
             search_step=search_step,
             max_tug=max_tug,
             seat_drop=seat_drop,
+            max_slip=max_slip,
             tug_speed=tug_speed,
         )
         self._robot: Robot | None = None
@@ -192,6 +212,9 @@ class HookWithSearch(CavsBehaviour):
         self._tugged = 0.0
         self._results: list[str] = []
         self._moving = False
+        self._slipped = 0.0
+        self._stiffness = 0.0
+        self._previous: tuple[float, float] | None = None
 
     def bind(self, kwargs: Mapping[str, Any]) -> None:
         """Take ``robot`` and ``planner``."""
@@ -215,12 +238,17 @@ class HookWithSearch(CavsBehaviour):
         self._offsets = search_offsets(v["search_step"], v["tries"])
         self._try = 0
         self._results = []
+        self._slipped, self._stiffness, self._previous = 0.0, 0.0, None
         self._send([clear_start, *self._at(0)], self._planner.speed("hook"))
+
+    def _offset(self, k: int) -> float:
+        """Try ``k``'s offset along the tube from the plan, m: the search's plus the slip so far."""
+        return self._offsets[k] + self._slipped
 
     def _at(self, k: int) -> list[Pose]:
         """The try-``k`` poses over the pin and down on it."""
         assert self._over_clear is not None and self._over_down is not None
-        off = self._offsets[k]
+        off = self._offset(k)
         out = []
         for pose in (self._over_clear, self._over_down):
             x, y, z = pose.position
@@ -248,6 +276,8 @@ class HookWithSearch(CavsBehaviour):
     def poll(self) -> Status:
         """Lower, read, tug step by step; search on a miss."""
         assert self._robot is not None and self._planner is not None
+        if self._phase == "relieve":
+            return Status.SUCCESS if self._arrived() else Status.RUNNING
         if self._phase in ("lower", "step"):
             if not self._arrived():
                 return Status.RUNNING
@@ -263,24 +293,28 @@ class HookWithSearch(CavsBehaviour):
             return Status.RUNNING
         if self._phase == "tare":
             self._ref = self._last = self._filter.mean()
-            return self._step_back()
+            status = self._judge_slip()
+            return status if status is not None else self._step_back()
         fall, self._last = self._fall(self._last), self._filter.mean()
         v = self._values
         if fall >= v["seat_drop"]:
             self._results.append(
-                f"try {self._try + 1} at {self._offsets[self._try] * 1000:+.1f} mm: seated "
+                f"try {self._try + 1} at {self._offset(self._try) * 1000:+.1f} mm: seated "
                 f"(pull fell {fall:.2f} N in one step, after a {self._tugged * 1000:.1f} mm tug)"
             )
             self.write_output("tries_used", self._try + 1)
-            self.write_output("offset_m", self._offsets[self._try])
+            self.write_output("offset_m", self._offset(self._try))
             self.feedback_message = "hook B seated: " + "; ".join(self._results)
-            return Status.SUCCESS
+            return self._relieve()
         if self._tugged + 1e-9 < v["max_tug"]:
             return self._step_back()
         self._results.append(
-            f"try {self._try + 1} at {self._offsets[self._try] * 1000:+.1f} mm: missed "
+            f"try {self._try + 1} at {self._offset(self._try) * 1000:+.1f} mm: missed "
             f"(pull fell {self._fall(self._ref):.2f} N over a {self._tugged * 1000:.1f} mm tug)"
         )
+        if self._tugged > 0.0:
+            self._stiffness = max(self._fall(self._ref) / self._tugged, 0.0)
+        self._previous = (self._offset(self._try), self._along(self._ref))
         self._try += 1
         if self._try >= len(self._offsets):
             return self.fail("hook B did not seat: " + "; ".join(self._results))
@@ -291,6 +325,36 @@ class HookWithSearch(CavsBehaviour):
         self.feedback_message = self._results[-1]
         return Status.RUNNING
 
+    def _along(self, force: tuple[float, float]) -> float:
+        """The pull toward the cylinder (against the tool's x axis), N."""
+        return -(force[0] * self._u[0] + force[1] * self._u[1])
+
+    def _judge_slip(self) -> Status | None:
+        """Estimate how far the tube slipped through the grip since the last try; stop past a limit.
+
+        Without a slip, lowering at an offset ``delta`` further along than the
+        last try stretches the piece behind the fingers by ``delta``: the pull
+        toward the cylinder rises by k delta, with k that piece's stiffness as
+        the last tug measured it. A pull short of that is tube that slid
+        through the grip, which shortens the tail beyond the fingers by as
+        much: later tries move on by it, and past ``max_slip`` the leaf fails,
+        with the tube held, rather than hook a tail too short to tug.
+        """
+        if self._previous is None or self._stiffness <= 0.0:
+            return None
+        offset, pull = self._previous
+        expected = pull + self._stiffness * (self._offset(self._try) - offset)
+        slip = (expected - self._along(self._ref)) / self._stiffness
+        if slip > SLIP_NOISE_M:
+            self._slipped += slip
+        if self._slipped > self._values["max_slip"]:
+            return self.fail(
+                f"the tube slipped about {self._slipped * 1000:.1f} mm through the grip over "
+                f"{self._try + 1} tries (more than {self._values['max_slip'] * 1000:.0f} mm): its "
+                "tail is too short to hook safely; " + "; ".join(self._results)
+            )
+        return None
+
     def _fall(self, ref: tuple[float, float]) -> float:
         """How far the pull has fallen from ``ref`` along the pull's direction before the tug, N."""
         fx, fy = self._filter.mean()
@@ -300,6 +364,18 @@ class HookWithSearch(CavsBehaviour):
         if norm <= 0.0:
             return 0.0
         return -(dx * rx + dy * ry) / norm
+
+    def _relieve(self) -> Status:
+        """Undo the last tug step, so the seated tail is left slack, not stretched."""
+        assert self._robot is not None
+        pose = self._robot.arm.pose()
+        x, y, z = pose.position
+        step = min(TUG_STEP_M, self._tugged)
+        target = Pose((x + step * self._u[0], y + step * self._u[1], z), pose.orientation)
+        self._robot.arm.move_to(target, self._values["tug_speed"])
+        self._moving = True
+        self._phase = "relieve"
+        return Status.RUNNING
 
     def _step_back(self) -> Status:
         """One tug step back along the tube, away from the pin."""

@@ -168,3 +168,40 @@ def test_a_slow_fall_is_not_a_seated_hook(planner: Planner) -> None:
             break
     assert statuses[-1] is Status.FAILURE
     assert "try 1 at +0.0 mm: missed" in leaf.feedback_message
+
+
+@pytest.mark.parametrize(("try_2_pull", "slipped"), [(0.1, True), (0.74, False)])
+def test_a_tube_slipping_through_the_grip_stops_the_search_with_the_tube_held(
+    planner: Planner, try_2_pull: float, slipped: bool
+) -> None:
+    from cavs_tasks.behaviours.hook_search import _tool_x
+
+    robot, wrench = _hook_rig(planner)
+    ux, uy = _tool_x(planner.hook_on_pin(planner.nominal_start("hook_on_pin"))[-1].orientation)
+
+    def pull(newtons: float) -> None:  # toward the cylinder, against the tool's x axis
+        wrench.set((-newtons * ux, -newtons * uy, 0.0))
+
+    pull(1.0)
+    leaf = HookWithSearch(tries=2)
+    leaf.setup(**robot.setup_kwargs(planner))
+    status, seen = Status.RUNNING, ""
+    for _ in range(4000):
+        status = _tick(leaf, robot)
+        message = leaf.feedback_message
+        if message != seen and message.startswith("try 1: tugging"):
+            tugged = float(message.split(", ")[1].split(" ")[0]) / 1000
+            pull(1.0 - 133.0 * tugged)  # the piece behind slackens: 133 N/m, a miss
+        elif message != seen and message.startswith("try 1 at +0.0 mm: missed"):
+            # Try 2, 2 mm back, should read 0.27 N less (133 N/m); 0.1 N is 0.63 N
+            # short of that, 4.8 mm of tube slipped; 0.74 N is what no slip gives.
+            pull(try_2_pull)
+        seen = message
+        if status is not Status.RUNNING:
+            break
+    assert status is Status.FAILURE
+    words = "the tube slipped about 4.8 mm through the grip over 2 tries"
+    assert (words in leaf.feedback_message) is slipped, leaf.feedback_message
+    if not slipped:
+        assert "hook B did not seat" in leaf.feedback_message
+    assert robot.friction.holds == 0  # held, not let go
