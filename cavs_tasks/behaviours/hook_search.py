@@ -73,7 +73,7 @@ the fingers, about 150 mm, slackens by under 0.05 N a step."""
 
 def search_offsets(step: float, tries: int) -> list[float]:
     """The search along the tube: 0, -step, +step, -2 step, +2 step, ..., ``tries`` of them, m."""
-    out = [0.0]
+    out = [0.0] if tries > 0 else []
     k = 1
     while len(out) < tries:
         out.append(-k * step)
@@ -100,6 +100,12 @@ class HookWithSearch(CavsBehaviour):
     none did, with the tube still held (never released on a miss).
 
     Args:
+        bias_x: The wrist's x bias, N (from
+            :class:`~cavs_tasks.behaviours.pull.TareWrist`); with ``bias_y`` and
+            a planner that has ``hook_stretch``
+            (:meth:`~cavs_tasks.task.plan.Planner.hook_stretch`), the first miss
+            re-centres the search where the measured stretch puts hook B.
+        bias_y: The wrist's y bias, N.
         tries: Most lowerings.
         search_step: Offset between tries along the tube, m.
         max_tug: Farthest the tug steps back, m: the eye's slack both ways.
@@ -115,6 +121,14 @@ class HookWithSearch(CavsBehaviour):
     PORTS = inputs(
         # 9 tries of 2 mm: +-8 mm along the tube, twice the largest miss of the
         # open-loop hook on the default band's draws (README, "Closed-loop leaves").
+        bias_x=(
+            PortInformation(float, required=False, description="the wrist's x bias, N (TareWrist)"),
+            number_check(-50, 50, unit="N"),
+        ),
+        bias_y=(
+            PortInformation(float, required=False, description="the wrist's y bias, N (TareWrist)"),
+            number_check(-50, 50, unit="N"),
+        ),
         tries=(
             PortInformation(
                 int, required=False, default_value=9, description="most lowerings of hook B"
@@ -178,6 +192,8 @@ class HookWithSearch(CavsBehaviour):
 
     def __init__(
         self,
+        bias_x: float | None = None,
+        bias_y: float | None = None,
         tries: int | None = None,
         search_step: float | None = None,
         max_tug: float | None = None,
@@ -190,6 +206,8 @@ class HookWithSearch(CavsBehaviour):
         super().__init__(
             name,
             behaviour_class_name,
+            bias_x=bias_x,
+            bias_y=bias_y,
             tries=tries,
             search_step=search_step,
             max_tug=max_tug,
@@ -215,6 +233,7 @@ class HookWithSearch(CavsBehaviour):
         self._slipped = 0.0
         self._stiffness = 0.0
         self._previous: tuple[float, float] | None = None
+        self._start: Pose | None = None
 
     def bind(self, kwargs: Mapping[str, Any]) -> None:
         """Take ``robot`` and ``planner``."""
@@ -232,7 +251,8 @@ class HookWithSearch(CavsBehaviour):
         assert self._robot is not None and self._planner is not None
         self._values = v = self.read_inputs()
         self._wrench()
-        clear_start, over_clear, over_down = self._planner.hook_on_pin(self._robot.arm.pose())
+        self._start = self._robot.arm.pose()
+        clear_start, over_clear, over_down = self._planner.hook_on_pin(self._start)
         self._over_clear, self._over_down = over_clear, over_down
         self._u = _tool_x(over_clear.orientation)
         self._offsets = search_offsets(v["search_step"], v["tries"])
@@ -315,6 +335,8 @@ class HookWithSearch(CavsBehaviour):
         if self._tugged > 0.0:
             self._stiffness = max(self._fall(self._ref) / self._tugged, 0.0)
         self._previous = (self._offset(self._try), self._along(self._ref))
+        if self._try == 0:
+            self._recentre()
         self._try += 1
         if self._try >= len(self._offsets):
             return self.fail("hook B did not seat: " + "; ".join(self._results))
@@ -324,6 +346,30 @@ class HookWithSearch(CavsBehaviour):
         self._send([up, *self._at(self._try)], self._planner.speed("hook"))
         self.feedback_message = self._results[-1]
         return Status.RUNNING
+
+    def _recentre(self) -> None:
+        """After the first miss, centre the search where the measured stretch puts hook B.
+
+        The first tug measured the held piece's stiffness k (its fall over the
+        tug); the pull P at the first lowering (less the wrist's bias) over k
+        is how far that piece is really stretched. The plan stretched it by
+        :meth:`~cavs_tasks.task.plan.Planner.hook_stretch`; each millimetre
+        more is a millimetre less tube behind the fingers, and so hook B a
+        millimetre short of the pin. The search goes on about the offset that
+        makes up the difference.
+        """
+        v = self._values
+        stretch = getattr(self._planner, "hook_stretch", None)
+        if stretch is None or v["bias_x"] is None or v["bias_y"] is None or self._stiffness <= 0:
+            return
+        assert self._start is not None
+        pull = self._along(self._ref) - self._along((v["bias_x"], v["bias_y"]))
+        centre = float(stretch(self._start)) + self._offset(0) - pull / self._stiffness
+        rest = search_offsets(v["search_step"], len(self._offsets) - 1)
+        self._offsets = [self._offsets[0], *(centre + d for d in rest)]
+        self._slipped = 0.0  # the measured stretch already counts the slips so far
+        self._previous = (self._offset(0), self._along(self._ref))
+        self._results[-1] += f"; stretch {pull / self._stiffness * 1000:.1f} mm measured"
 
     def _along(self, force: tuple[float, float]) -> float:
         """The pull toward the cylinder (against the tool's x axis), N."""

@@ -262,6 +262,21 @@ class Planner:
             ],
         )
 
+    def hook_stretch(self, start: Pose) -> float:
+        """How far the plan's hooking stretches the piece held behind the fingers, m.
+
+        With hook B over pin B (the second waypoint of :meth:`hook_on_pin`) the
+        piece from where the final route leaves the cylinder to the fingers is
+        stretched by its length there less its unstretched length, the held
+        point inferred from ``start`` as :meth:`hook_on_pin` does. A robot
+        that measures the real stretch (the pull over the piece's stiffness)
+        knows from the difference how far off the plan hook B really is.
+        """
+        depart, u, _ = self._departure()
+        s_held = self.held_point(start, "wrapped")
+        over = self._pin_b - (self.scene.tube.length - s_held) * u
+        return float((over - depart) @ u) - (s_held - self.anchor_material)
+
     def release(self, start: Pose) -> list[Pose]:
         """Slide the fingertips up off the tube along the finger axis."""
         x, y, _ = start.position

@@ -9,7 +9,12 @@
     and centres the tool on it: a tube laid a few degrees off about pin A lies
     10 mm or more to one side at the grasp point.
   - Each LC slide is a SlideUntil that fails, with the wrist's reason, if the
-    pull rises by 0.5 N (the grip drags the tube instead of sliding along it).
+    pull rises by 1.6 N (the grip drags the tube instead of sliding along it).
+    An LC slide raises the pull by at most its grip's capacity: 0.94 N on the
+    nominal CAVS, 1.4 N at the band's most (LC friction x1.3, force x1.1), so
+    0.5 N (tube_routine_sensed.xml) stops 4 % of the band's good slides. An SC
+    grip drags the tube and stretches it at EA / L, about 130 N/m: 1.6 N more
+    within 12 mm, and hook A (4 N) still holds.
   - The lift and the wrap are guarded by a PullReaction: as the pull nears
     half the SC capacity the tree assumes, the SC target rises toward r_img
     1.06, below the overload warning. The hook holds at 1.06 from the start
@@ -64,7 +69,7 @@
       <SetFrictionMode name="SetMode" mode="LC"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedSlide">
-        <SlideUntil name="Slide" grip_point="wrap" until="pull_rise" threshold="0.5"
+        <SlideUntil name="Slide" grip_point="wrap" until="pull_rise" threshold="1.6"
                     on_felt="fail"/>
         <FrictionModeGuard name="GuardMode"/>
       </Guarded>
@@ -91,7 +96,7 @@
       <SetFrictionMode name="SetMode" mode="LC"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedSlide">
-        <SlideUntil name="Slide" grip_point="hook" until="pull_rise" threshold="0.5"
+        <SlideUntil name="Slide" grip_point="hook" until="pull_rise" threshold="1.6"
                     on_felt="fail"/>
         <FrictionModeGuard name="GuardMode"/>
       </Guarded>
@@ -108,7 +113,7 @@
       <SetFrictionMode name="SetMode" mode="SC" r_target="1.06"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedHook">
-        <HookWithSearch name="HookTube"/>
+        <HookWithSearch name="HookTube" bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"/>
         <FrictionModeGuard name="GuardMode"/>
       </Guarded>
     </Sequence>

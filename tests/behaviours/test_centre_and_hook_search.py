@@ -7,6 +7,7 @@ fake cameras or the fake wrist read once the leaf has moved.
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 from py_trees.common import Status
@@ -117,6 +118,7 @@ def _hook_rig(planner: Planner) -> tuple[FakeRobot, FakeWrench]:
 
 def test_search_offsets_alternate_about_the_plan() -> None:
     assert search_offsets(0.002, 5) == pytest.approx([0.0, -0.002, 0.002, -0.004, 0.004])
+    assert search_offsets(0.002, 1) == [0.0] and search_offsets(0.002, 0) == []
 
 
 def test_a_hook_that_never_seats_fails_after_every_try_with_each_reported(planner: Planner) -> None:
@@ -205,3 +207,41 @@ def test_a_tube_slipping_through_the_grip_stops_the_search_with_the_tube_held(
     if not slipped:
         assert "hook B did not seat" in leaf.feedback_message
     assert robot.friction.holds == 0  # held, not let go
+
+
+def test_the_first_miss_recentres_the_search_on_the_measured_stretch(planner: Planner) -> None:
+    from cavs_tasks.behaviours.hook_search import _tool_x
+
+    bias = (0.3, -0.2)
+    robot, wrench = _hook_rig(planner)
+    start = planner.nominal_start("hook_on_pin")
+    ux, uy = _tool_x(planner.hook_on_pin(start)[-1].orientation)
+
+    def pull(newtons: float) -> None:  # toward the cylinder, plus the wrist's bias
+        wrench.set((bias[0] - newtons * ux, bias[1] - newtons * uy, 0.0))
+
+    pull(2.0)
+    leaf = HookWithSearch(bias_x=bias[0], bias_y=bias[1], tries=2)
+    leaf.setup(**robot.setup_kwargs(planner))
+    seen, status = "", Status.RUNNING
+    for _ in range(4000):
+        status = _tick(leaf, robot)
+        message = leaf.feedback_message
+        if message != seen and message.startswith("try 1: tugging"):
+            tugged = float(message.split(", ")[1].split(" ")[0]) / 1000
+            pull(2.0 - 133.0 * tugged)
+        elif message != seen and message.startswith("try 1 at +0.0 mm: missed"):
+            pull(2.0 + 133.0 * 0.0019)  # try 2, 1.9 mm further on, without a slip
+        seen = message
+        if status is not Status.RUNNING:
+            break
+    # About 2.0 N over the 133 N/m the tug measured: 15 mm stretched, against
+    # the plan's 16.9 mm: hook B lies about 1.9 mm short of where the plan put it.
+    message = leaf.feedback_message
+    assert "hook B did not seat" in message
+    measured = float(re.search(r"stretch (\d+\.\d) mm measured", message).group(1))  # type: ignore[union-attr]
+    assert measured == pytest.approx(15.0, abs=0.3)
+    expected = planner.hook_stretch(start) * 1000 - measured
+    shown = float(re.search(r"try 2 at ([-+]\d+\.\d) mm", message).group(1))  # type: ignore[union-attr]
+    assert shown == pytest.approx(expected, abs=0.15)
+    assert shown == pytest.approx(1.9, abs=0.4)

@@ -60,11 +60,10 @@ def test_a_missed_hook_is_found_by_the_search_and_the_tug_tells_seated_from_miss
 
 def test_a_hook_that_never_seats_fails_with_the_tube_held_not_dropped(tmp_path: Path) -> None:
     xml = task_file("tube-routine-closed").read_text()
+    assert '<HookWithSearch name="HookTube"' in xml
     one_try = tmp_path / "one_try.xml"
     one_try.write_text(
-        xml.replace(
-            '<HookWithSearch name="HookTube"/>', '<HookWithSearch name="HookTube" tries="1"/>'
-        )
+        xml.replace('<HookWithSearch name="HookTube"', '<HookWithSearch name="HookTube" tries="1"')
     )
     result, world, _ = _run(HOOK_MISS_SEED, tree=one_try)
     assert result.outcome == "failure"
