@@ -17,10 +17,10 @@ from cavs_tasks.task.scene import Scene
 
 __all__ = ["PENDING", "NominalModel", "nominal_model", "sim_world"]
 
-#: Quantities drawn and reported but not yet acted on by the simulator: camera
-#: latency needs frames delivered after their capture (the capture-time
-#: stepping of the eq. (12) work).
-PENDING = ("camera_latency_frames",)
+#: Quantities drawn and reported but not yet acted on by the simulator: none
+#: (camera latency became :attr:`CameraSettings.latency_s` with the
+#: capture-time stepping of the eq. (12) work).
+PENDING: tuple[str, ...] = ()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,7 +95,10 @@ def sim_world(
         ),
         gripper=dataclasses.replace(base.gripper, lag_s=v["gripper_lag_s"]),
         camera=dataclasses.replace(
-            base.camera, noise_sigma=base.camera.noise_sigma * v["camera_noise_factor"]
+            base.camera,
+            noise_sigma=base.camera.noise_sigma * v["camera_noise_factor"],
+            # Capture to delivery, in frame periods of the camera's rate.
+            latency_s=v["camera_latency_frames"] / base.camera.rate_hz,
         ),
         friction=_friction(v, base.friction),
         spread=CavsSpread(

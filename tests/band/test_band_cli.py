@@ -24,7 +24,7 @@ def test_the_band_command_reports_the_infeasible_share_by_parameter(
     ea = report["quantities"]["axial_stiffness_n"]
     assert ea["nominal"] == 20.0 and ea["distribution"] == "log-uniform"
     assert sum(b["draws"] for b in ea["infeasible_by_bin"]) == 60
-    assert report["quantities"]["camera_latency_frames"]["pending"] is True
+    assert report["quantities"]["camera_latency_frames"]["pending"] is False  # simulated
     assert main(["band", "--draws", "20"]) == 0
     assert "infeasible" in capsys.readouterr().out
 

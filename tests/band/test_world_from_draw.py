@@ -58,6 +58,7 @@ def test_the_mapping_to_the_simulator_fields() -> None:
         "cavs_force_right": 1.05,
         "camera_noise_factor": 2.0,
         "gripper_lag_s": 0.04,
+        "camera_latency_frames": 1.5,
     }
     nominal_scene = load_scene()
     scene, cfg = sim_world(WorldDraw(5, "test", v), nominal_scene)
@@ -73,6 +74,7 @@ def test_the_mapping_to_the_simulator_fields() -> None:
     assert cfg.spread == CavsSpread((0.95, 1.05), (0.02, -0.01))
     assert cfg.camera.noise_sigma == pytest.approx(6.0)
     assert cfg.gripper.lag_s == 0.04
+    assert cfg.camera.latency_s == pytest.approx(1.5 / 30.0)
     assert cfg.seed == 5
     assert scene.tube.initial_direction_deg == pytest.approx(4.0)
     x, y = nominal_scene.pin_b.center

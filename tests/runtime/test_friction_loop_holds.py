@@ -154,7 +154,10 @@ def test_a_refused_finger_command_faults_the_loop_and_holds() -> None:
     # The controller's travel is wider than the gripper's limits (a configuration
     # mismatch): its first closing step falls below the gripper's 0 m and is refused.
     clock = ManualClock()
-    gripper = FakeGripper(positions=dict.fromkeys(FINGERS, 0.0))
+    gripper = FakeGripper(
+        positions=dict.fromkeys(FINGERS, 0.0),
+        limits=dict.fromkeys(FINGERS, FingerLimits(0.0, 0.015)),
+    )
     cameras = FakeCameras(shape=(40, 50), red_px={L: 300, R: 300})
     robot = Robot(FakeArm(), gripper, cameras, clock)
     control = FrictionModeControl(
