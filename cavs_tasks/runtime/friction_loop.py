@@ -69,10 +69,15 @@ class LoopSettings:
 
     Args:
         late_after_s: A new frame older than this is late: measured, not
-            stepped on, s. Not in the paper: two periods at 30 Hz, so the loop
-            never steps on a frame that shows the finger two steps back. Over
-            ROS 2 a frame's age when the loop takes it measured p99.9 16 ms,
-            max 35 ms (``benchmarks/bench_frame_gaps.py``, README).
+            stepped on, s. Not in the paper: the camera's own capture-to-delivery
+            latency (a USB fingertip camera: up to two frames, the world
+            band's range) plus two periods at 30 Hz, four periods in all, so
+            the loop steps on every frame a healthy camera delivers and never
+            on one that shows the finger two steps beyond that. Each step is
+            paired with the finger's position at the frame's capture, so a
+            frame's age does not bias the step. Over ROS 2 a frame's age when
+            the loop takes it measured p99.9 16 ms, max 35 ms
+            (``benchmarks/bench_frame_gaps.py``, README).
         stale_after_s: A newest frame older than this means the camera is
             silent: stop, s (:data:`~cavs_tasks.drivers.base.STALE_AFTER_S`,
             argued there).
@@ -80,7 +85,7 @@ class LoopSettings:
             (:data:`~cavs_tasks.perception.sensor.DEFAULT_CONTACT_R`, argued there).
     """
 
-    late_after_s: float = 2.0 / 30.0
+    late_after_s: float = 4.0 / 30.0
     stale_after_s: float = STALE_AFTER_S
     contact_r: float = DEFAULT_CONTACT_R
 

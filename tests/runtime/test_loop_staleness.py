@@ -63,14 +63,14 @@ def test_a_fresh_frame_is_stepped_on_and_a_late_one_is_measured_but_not() -> Non
     cameras.show(200, stamp=clock.now())  # r_img 0.5, fresh: eq. (12) closes both fingers
     loop.step()
     assert len(gripper.commands) == 1 and loop.frames_late == 0
-    clock.advance(0.1)
-    cameras.show(240, stamp=clock.now() - 0.07)  # 0.07 s old: late (limit 2/30 s)
+    clock.advance(0.2)
+    cameras.show(240, stamp=clock.now() - 0.14)  # 0.14 s old: late (limit 4/30 s)
     loop.step()
     assert len(gripper.commands) == 1  # held: no step on a frame that shows the past
     assert loop.frames_late == 2 and loop.fault is None  # one frame of each camera
     assert loop.state(FINGERS[0]).r_img == pytest.approx(0.6)  # measured all the same
     clock.advance(0.03)
-    cameras.show(240, stamp=clock.now() - 0.06)  # 0.06 s old: not late
+    cameras.show(240, stamp=clock.now() - 0.13)  # 0.13 s old: not late
     loop.step()
     assert len(gripper.commands) == 2 and loop.frames_late == 2
 
