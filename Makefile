@@ -19,9 +19,9 @@ $(STAMP_TEST): pyproject.toml | $(BIN)/python
 	$(BIN)/pip install --quiet -e '.[dev,ros2,mujoco,dask]'
 	touch $@ $(STAMP_RUN)
 
-## run: create the venv, install, and run the main job (the tube routine on the simulator)
+## run: create the venv, install, and run the main job (the closed-loop tube routine on the simulator)
 run: $(STAMP_RUN)
-	$(BIN)/cavs-tasks run tube-routine --plot --video --out runs/latest
+	$(BIN)/cavs-tasks run tube-routine-closed --plot --video --out runs/latest
 
 ## test: create the venv, install every extra (ROS 2, MuJoCo and Dask included), lint, type-check and run the suite
 test: $(STAMP_TEST)

@@ -7,7 +7,8 @@ the speed-up of two workers over one, measured in the same invocation. It
 also checks that both gave the same table (determinism) and prints the
 success rate with its 95 % Wilson interval.
 
-Run: ``.venv/bin/python -m benchmarks.bench_campaign [--runs N]`` (default 100).
+Run: ``.venv/bin/python -m benchmarks.bench_campaign [--runs N] [--task NAME]``
+(default 100 runs of tube-routine).
 Never fails on time. On a shared machine the speed-up is bounded by the
 cores the other work leaves free: read it with the machine's load.
 """
@@ -31,14 +32,14 @@ _TIMING = ("wall_time_s",)
 
 
 def _campaign(
-    runs: int, workers: int, out: Path
-) -> tuple[float, dict[str, Any], list[dict[str, str]]]:
+    runs: int, workers: int, out: Path, task: str = "tube-routine"
+) -> tuple[float, dict[str, Any], list[dict[str, str]], float]:
     cmd = [
         sys.executable,
         "-m",
         "cavs_tasks.cli",
         "campaign",
-        "tube-routine",
+        task,
         "--runs",
         str(runs),
         "--workers",
@@ -70,14 +71,15 @@ def main(argv: list[str] | None = None) -> None:
     """Run the benchmark and print its table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=100)
+    parser.add_argument("--task", default="tube-routine", help="a named task")
     args = parser.parse_args(argv)
     load = os.getloadavg()[0]
     print(
         f"{args.runs} draws of the default band; load average {load:.2f} on {os.cpu_count()} cores"
     )
     with tempfile.TemporaryDirectory() as tmp:
-        one = _campaign(args.runs, 1, Path(tmp) / "one")
-        two = _campaign(args.runs, 2, Path(tmp) / "two")
+        one = _campaign(args.runs, 1, Path(tmp) / "one", args.task)
+        two = _campaign(args.runs, 2, Path(tmp) / "two", args.task)
     # Cores obtained = CPU seconds / wall seconds: on a shared machine two workers
     # can only be faster if the other work leaves them a second core.
     print(

@@ -14,7 +14,11 @@
     nominal CAVS, 1.4 N at the band's most (LC friction x1.3, force x1.1), so
     0.5 N (tube_routine_sensed.xml) stops 4 % of the band's good slides. An SC
     grip drags the tube and stretches it at EA / L, about 130 N/m: 1.6 N more
-    within 12 mm, and hook A (4 N) still holds.
+    within 12 mm, and hook A (4 N) still holds. The slide to the hook starts
+    right after the wrap's SC grip lets go to LC: the tube has just slipped
+    until its pull is the LC grip's capacity, so the LC slide adds only its
+    drag's wobble (under 0.16 N), while an SC grip drags the tube over that
+    slide's 7 mm by about 0.9 N: there the threshold is 0.5 N.
   - The lift and the wrap are guarded by a PullReaction: as the pull nears
     half the SC capacity the tree assumes, the SC target rises toward r_img
     1.06, below the overload warning. The hook holds at 1.06 from the start
@@ -96,7 +100,7 @@
       <SetFrictionMode name="SetMode" mode="LC"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedSlide">
-        <SlideUntil name="Slide" grip_point="hook" until="pull_rise" threshold="1.6"
+        <SlideUntil name="Slide" grip_point="hook" until="pull_rise" threshold="0.5"
                     on_felt="fail"/>
         <FrictionModeGuard name="GuardMode"/>
       </Guarded>

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import py_trees
+import pytest
 
 from cavs_tasks.band import load_band
 from cavs_tasks.runtime.session import sim_runner
@@ -66,11 +67,12 @@ def _snapshot(runner: Any) -> dict[str, Any]:
     }
 
 
-def test_the_plan_and_every_leaf_are_the_same_for_two_draws() -> None:
+@pytest.mark.parametrize("task", ["tube-routine", "tube-routine-closed"])
+def test_the_plan_and_every_leaf_are_the_same_for_two_draws(task: str) -> None:
     band = load_band()
     a, b = band.draw(11), band.draw(12)
-    run_a, world_a = sim_runner(seed=a.seed, draw=a)
-    run_b, world_b = sim_runner(seed=b.seed, draw=b)
+    run_a, world_a = sim_runner(task=task, seed=a.seed, draw=a)
+    run_b, world_b = sim_runner(task=task, seed=b.seed, draw=b)
 
     # The worlds differ: physics, pin B, the tube's start.
     assert world_a.config != world_b.config

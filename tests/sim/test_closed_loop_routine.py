@@ -7,6 +7,7 @@ the open-loop leaf in its place fails on the same draw.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -88,3 +89,35 @@ def test_a_tube_out_of_reach_of_both_fingers_fails_the_grasp_with_the_reason() -
         "Grasp/Centre: probe 1: neither finger touched the tube" in r for r in result.reasons
     ), result.reasons
     assert not world.tube.held
+
+
+_SET_MODE = re.compile(r'<SetFrictionMode\b[^>]*?\bmode="(LC|SC)"[^>]*?/>')
+
+
+def _swap(index: int, tmp_path: Path) -> Path:
+    """The closed routine with step ``index``'s mode swapped (an SC squeeze dropped with it)."""
+    text = task_file("tube-routine-closed").read_text(encoding="utf-8")
+    found = list(_SET_MODE.finditer(text))
+    assert len(found) == 6  # one SetFrictionMode a step
+    match = found[index]
+    other = "SC" if match.group(1) == "LC" else "LC"
+    element = match.group(0).replace(f'mode="{match.group(1)}"', f'mode="{other}"')
+    element = re.sub(r'\s+r_target="[^"]*"', "", element)
+    path = tmp_path / f"swap{index}.xml"
+    path.write_text(text[: match.start()] + element + text[match.end() :], encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("index", [1, 3, 4, 5])
+def test_each_steps_mode_still_decides_in_the_nominal_world(index: int, tmp_path: Path) -> None:
+    """Slide, slide, hook, release: each with its mode swapped fails.
+
+    The grasp is exempt (README). The wrap is not here: in the nominal world
+    an LC wrap lays the anchor piece slack and the hook's search still finds
+    the pin; over the band's draws it is measured by
+    ``benchmarks/bench_mode_swaps.py`` (README, "Closed-loop campaign").
+    """
+    runner, world = sim_runner(tree_file=_swap(index, tmp_path))
+    result = runner.run()
+    assert result.outcome == "failure", f"step {index + 1} swapped still succeeds"
+    assert not world.overloads and not (result.verdict and result.verdict.refused_commands)

@@ -7,7 +7,7 @@ user's path, ``cavs-tasks campaign --tree``, on the same seeds of the default
 band. It prints, per swap, how many of the feasible draws failed: a step
 whose swap still succeeds does not depend on its mode.
 
-    python -m benchmarks.mode_swaps --task tube-routine-closed --runs 200 --out runs/swaps
+    python -m benchmarks.bench_mode_swaps --task tube-routine-closed --runs 200 --out runs/swaps
 
 It never fails on a figure; it reports them. The grasp is exempt from the
 goal (README, "the grasp is exempt").
