@@ -16,6 +16,7 @@ SC target by ``step``, up to ``max_r_img``, below the overload warning.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Mapping
@@ -24,7 +25,14 @@ from typing import Any
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 
-from cavs_tasks.behaviours.base import CavsBehaviour, inputs, number_check, ports, require
+from cavs_tasks.behaviours.base import (
+    CavsBehaviour,
+    count_check,
+    inputs,
+    number_check,
+    ports,
+    require,
+)
 from cavs_tasks.behaviours.slide_until import WRENCH_WINDOW, PullFilter
 from cavs_tasks.drivers.base import FINGERS, FrictionLoop, Robot, WristWrench
 from cavs_tasks.errors import ConfigError
@@ -38,9 +46,14 @@ REACTION_WINDOW = 4
 """Wrist readings averaged by the reaction, samples (one a tree tick): 0.05 N sd
 an axis on the simulated sensor, a lag of 0.2 s."""
 
-#: The band's nominal SC/LC ratio (Sec. III: "over twice"; the default band's centre, 3).
+#: The nominal SC/LC ratio (Sec. III: "over twice"; the default band's centre, 3).
 _NOMINAL_RATIO = 3.0
-_NOMINAL_FRICTION_SC_LATERAL = DEFAULT_FRICTION.mu_lc_lateral * _NOMINAL_RATIO
+#: The nominal friction: Fig. 4's assumed LC slopes, SC three times LC.
+_NOMINAL_FRICTION = dataclasses.replace(
+    DEFAULT_FRICTION,
+    mu_sc_lateral=DEFAULT_FRICTION.mu_lc_lateral * _NOMINAL_RATIO,
+    mu_sc_longitudinal=DEFAULT_FRICTION.mu_lc_longitudinal * _NOMINAL_RATIO,
+)
 
 
 @functools.lru_cache(maxsize=64)
@@ -59,14 +72,7 @@ NOMINAL_SC_CAPACITY_N = 2 * float(
     friction_capacity(
         _nominal_geometry().deformation(DEFAULT_THRESHOLDS.sc_target),
         math.pi / 2,
-        DEFAULT_FRICTION.__class__(
-            mu_lc_lateral=DEFAULT_FRICTION.mu_lc_lateral,
-            mu_sc_lateral=_NOMINAL_FRICTION_SC_LATERAL,
-            mu_lc_longitudinal=DEFAULT_FRICTION.mu_lc_longitudinal,
-            mu_sc_longitudinal=DEFAULT_FRICTION.mu_lc_longitudinal * _NOMINAL_RATIO,
-            adhesion_lateral_n=DEFAULT_FRICTION.adhesion_lateral_n,
-            adhesion_longitudinal_n=DEFAULT_FRICTION.adhesion_longitudinal_n,
-        ),
+        _NOMINAL_FRICTION,
     )
 )
 """Two fingers' eq. (1) capacity at r_img 1.00 against a pull in the plate's
@@ -91,7 +97,7 @@ class TareWrist(CavsBehaviour):
                 default_value=WRENCH_WINDOW,
                 description="wrist readings averaged",
             ),
-            number_check(1, 1000),
+            count_check(1, 1000),
         ),
     )
     OUTPUT_PORTS = ports(

@@ -168,3 +168,16 @@ def test_a_convergence_window_judges_the_mean_against_the_squeeze() -> None:
     plain = DEFAULT_CONVERGENCE.window(FrictionMode.SC)
     results = [(squeezed.add(1.06), plain.add(1.06)) for _ in range(6)]
     assert results[-1] == (True, False)  # 1.06 is 0.06 from 1.00: beyond the 0.04 margin
+
+
+@pytest.mark.parametrize(
+    ("make", "field"),
+    [
+        (lambda: TareWrist(samples=0), "samples"),
+        (lambda: PullReaction(near=1.5), "near"),
+        (lambda: PullReaction(step=0.0), "step"),
+    ],
+)
+def test_bad_ports_are_refused_with_the_field(make: object, field: str) -> None:
+    with pytest.raises(ConfigError, match=field):
+        make()  # type: ignore[operator]
