@@ -11,6 +11,10 @@ Every condition is read from the robot's streams only:
   hook seating, a feature dragged against the fingers);
 - ``pull_drop``: the in-plane pull has fallen by at least ``threshold`` N
   along the direction it had when the slide began (the tube going slack);
+- ``pull_above``: the in-plane pull, less the wrist's bias (``bias_x``,
+  ``bias_y``, from :class:`~cavs_tasks.behaviours.pull.TareWrist`), is at
+  least ``threshold`` N: a level, not a change, so a grip that drags the tube
+  is felt wherever the slide began;
 - ``r_img_change``: either finger's r_img has moved by at least
   ``threshold`` (a fraction) from its value when the slide began (a load on
   the CAVS: the pull across the grip presses one finger and relieves the
@@ -58,6 +62,7 @@ class SlideCondition(StrEnum):
 
     PULL_RISE = "pull_rise"
     PULL_DROP = "pull_drop"
+    PULL_ABOVE = "pull_above"
     R_IMG_CHANGE = "r_img_change"
 
 
@@ -128,11 +133,13 @@ class SlideUntil(SlideAlongTube):
     Args:
         grip_point: The grip point of the scene the slide heads for; reaching
             it without the condition is a failure.
-        until: "pull_rise", "pull_drop" or "r_img_change".
+        until: "pull_rise", "pull_drop", "pull_above" or "r_img_change".
         threshold: The change that ends the slide: N for a pull, a fraction
             for r_img.
         max_travel_m: Longest slide, m, measured on the arm's pose.
         on_felt: "succeed" (stop there, SUCCESS) or "fail" (a guard).
+        bias_x: The wrist's x bias, N (``pull_above`` needs both).
+        bias_y: The wrist's y bias, N.
         name: Node name.
         behaviour_class_name: XML tag (set by the parser).
 
@@ -143,8 +150,8 @@ class SlideUntil(SlideAlongTube):
     INSTRUCTION = "Slide the fingertips along the tube toward the {grip_point} point until {until}"
     PORTS = inputs(
         until=(
-            PortInformation(str, description="pull_rise, pull_drop or r_img_change"),
-            PortCheck("pull_rise, pull_drop or r_img_change", _condition),
+            PortInformation(str, description="pull_rise, pull_drop, pull_above or r_img_change"),
+            PortCheck("pull_rise, pull_drop, pull_above or r_img_change", _condition),
         ),
         threshold=(
             PortInformation(float, description="N for a pull, a fraction for r_img"),
@@ -166,6 +173,14 @@ class SlideUntil(SlideAlongTube):
             ),
             PortCheck('"succeed" or "fail"', _on_felt),
         ),
+        bias_x=(
+            PortInformation(float, required=False, description="the wrist's x bias, N"),
+            number_check(-50.0, 50.0, unit="N"),
+        ),
+        bias_y=(
+            PortInformation(float, required=False, description="the wrist's y bias, N"),
+            number_check(-50.0, 50.0, unit="N"),
+        ),
     )
     OUTPUT_PORTS = ports(
         travel_m=PortInformation(float, description="how far the slide went, m"),
@@ -178,6 +193,8 @@ class SlideUntil(SlideAlongTube):
         threshold: float | None = None,
         max_travel_m: float | None = None,
         on_felt: str | None = None,
+        bias_x: float | None = None,
+        bias_y: float | None = None,
         name: str = "",
         behaviour_class_name: str | None = None,
     ) -> None:
@@ -187,6 +204,8 @@ class SlideUntil(SlideAlongTube):
             "threshold": threshold,
             "max_travel_m": max_travel_m,
             "on_felt": on_felt,
+            "bias_x": bias_x,
+            "bias_y": bias_y,
         }
         for port, value in given.items():
             if value is not None:
@@ -218,6 +237,13 @@ class SlideUntil(SlideAlongTube):
                 "a robot with a wrist wrench sensor, or until=r_img_change",
                 self._values["until"].value,
             )
+        biased = self._values["bias_x"] is not None and self._values["bias_y"] is not None
+        if self._values["until"] is SlideCondition.PULL_ABOVE and not biased:
+            raise ConfigError(
+                f"{self.name}.bias_x",
+                "the wrist's bias (bias_x and bias_y, from TareWrist) for until=pull_above",
+                None,
+            )
         if not self._taring:
             self._start()
 
@@ -244,6 +270,9 @@ class SlideUntil(SlideAlongTube):
             )
             return change, f"r_img changed by {change:.3f}"
         fx, fy = self._pull.mean()
+        if until is SlideCondition.PULL_ABOVE:
+            level = math.hypot(fx - self._values["bias_x"], fy - self._values["bias_y"])
+            return level, f"pull at {level:.2f} N"
         dx, dy = fx - self._start_pull[0], fy - self._start_pull[1]
         if until is SlideCondition.PULL_RISE:
             change = math.hypot(dx, dy)

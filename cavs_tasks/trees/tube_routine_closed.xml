@@ -8,17 +8,15 @@
   - OpenFingers opens wide and CentreOnTube feels the tube with both fingers
     and centres the tool on it: a tube laid a few degrees off about pin A lies
     10 mm or more to one side at the grasp point.
-  - Each LC slide is a SlideUntil that fails, with the wrist's reason, if the
-    pull rises by 1.6 N (the grip drags the tube instead of sliding along it).
-    An LC slide raises the pull by at most its grip's capacity: 0.94 N on the
-    nominal CAVS, 1.4 N at the band's most (LC friction x1.3, force x1.1), so
-    0.5 N (tube_routine_sensed.xml) stops 4 % of the band's good slides. An SC
-    grip drags the tube and stretches it at EA / L, about 130 N/m: 1.6 N more
-    within 12 mm, and hook A (4 N) still holds. The slide to the hook starts
-    right after the wrap's SC grip lets go to LC: the tube has just slipped
-    until its pull is the LC grip's capacity, so the LC slide adds only its
-    drag's wobble (under 0.16 N), while an SC grip drags the tube over that
-    slide's 7 mm by about 0.9 N: there the threshold is 0.5 N.
+  - Each LC slide is a SlideUntil that fails, with the wrist's reason, when the
+    tared pull reaches 1.6 N (until="pull_above"): the grip drags the tube
+    instead of sliding along it. An LC grip slides at its capacity, 0.94 N on
+    the nominal CAVS and 1.4 N at the band's most (LC friction x1.3, force
+    x1.1), so a good slide stays below 1.6 N wherever it began; an SC grip
+    holds the tube until it is stretched toward the SC capacity (2.15 N
+    nominal), and hook A (4 N) still holds. A level, not a change: the slide
+    to the hook begins at the wrap's tension, and an SC grip there adds
+    little to it but is already above 1.6 N.
   - The lift and the wrap are guarded by a PullReaction: as the pull nears
     half the SC capacity the tree assumes, the SC target rises toward r_img
     1.06, below the overload warning. The hook holds at 1.06 from the start
@@ -40,9 +38,9 @@
   <BehaviorTree ID="TubeRoutineClosed">
     <Sequence name="TubeRoutineClosed">
       <SubTree ID="Grasp" name="Grasp" _autoremap="true"/>
-      <SubTree ID="SlideToWrap" name="SlideToWrap"/>
+      <SubTree ID="SlideToWrap" name="SlideToWrap" _autoremap="true"/>
       <SubTree ID="Wrap" name="Wrap" _autoremap="true"/>
-      <SubTree ID="SlideToHook" name="SlideToHook"/>
+      <SubTree ID="SlideToHook" name="SlideToHook" _autoremap="true"/>
       <SubTree ID="Hook" name="Hook" _autoremap="true"/>
       <SubTree ID="Release" name="Release"/>
     </Sequence>
@@ -73,7 +71,8 @@
       <SetFrictionMode name="SetMode" mode="LC"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedSlide">
-        <SlideUntil name="Slide" grip_point="wrap" until="pull_rise" threshold="1.6"
+        <SlideUntil name="Slide" grip_point="wrap" until="pull_above" threshold="1.6"
+                    bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"
                     on_felt="fail"/>
         <FrictionModeGuard name="GuardMode"/>
       </Guarded>
@@ -100,7 +99,8 @@
       <SetFrictionMode name="SetMode" mode="LC"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedSlide">
-        <SlideUntil name="Slide" grip_point="hook" until="pull_rise" threshold="0.5"
+        <SlideUntil name="Slide" grip_point="hook" until="pull_above" threshold="1.6"
+                    bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"
                     on_felt="fail"/>
         <FrictionModeGuard name="GuardMode"/>
       </Guarded>

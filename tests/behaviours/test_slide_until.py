@@ -185,7 +185,7 @@ def test_as_a_guard_a_missing_sensor_is_still_a_failure(planner: Planner) -> Non
 @pytest.mark.parametrize(
     ("port", "value"),
     [
-        ("until", "pull_above"),
+        ("until", "pull_sideways"),
         ("threshold", "-1"),
         ("threshold", "0"),
         ("max_travel_m", "2"),
@@ -240,7 +240,7 @@ def test_from_xml_with_a_fallback_recovery(planner: Planner) -> None:
 
 @pytest.mark.parametrize(
     ("point", "until", "field"),
-    [("kitchen", "pull_rise", "grip_point"), ("wrap", "pull_above", "until")],
+    [("kitchen", "pull_rise", "grip_point"), ("wrap", "pull_sideways", "until")],
 )
 def test_xml_faults_name_the_port(planner: Planner, point: str, until: str, field: str) -> None:
     from cavs_tasks.errors import TreeLoadError
@@ -248,3 +248,32 @@ def test_xml_faults_name_the_port(planner: Planner, point: str, until: str, fiel
 
     with pytest.raises(TreeLoadError, match=rf":4: SlideUntil\.{field}"):
         load_tree(SLIDE_XML.format(point=point, until=until), planner)
+
+
+@pytest.mark.parametrize(("bias", "felt"), [((0.0, 0.0), True), ((-0.5, 0.0), False)])
+def test_pull_above_reads_the_level_less_the_bias(
+    planner: Planner, bias: tuple[float, float], felt: bool
+) -> None:
+    robot = _rig(planner, MotionOutcome.never())
+    leaf = SlideUntil("wrap", until="pull_above", threshold=1.2, bias_x=bias[0], bias_y=bias[1])
+    setup(leaf, **robot.setup_kwargs(planner))
+    robot.clock.advance(DT)
+    _tare(leaf, robot)
+    assert [_tick(leaf, robot) for _ in range(10)] == [R] * 10  # 0.91 N: below 1.2 N
+    assert robot.wrench is not None
+    robot.wrench.set((-1.3, 0.1, 0.0))  # 1.30 N read; 0.81 N less a -0.5 N x bias
+    statuses = _until_done(leaf, robot, limit=30)
+    if felt:
+        assert statuses[-1] is S and "pull at 1.2" in leaf.feedback_message
+    else:
+        assert set(statuses) == {R}
+
+
+def test_pull_above_without_the_wrists_bias_is_refused_with_the_field(planner: Planner) -> None:
+    robot = _rig(planner, MotionOutcome.never())
+    leaf = SlideUntil("wrap", until="pull_above", threshold=1.2)
+    setup(leaf, **robot.setup_kwargs(planner))
+    robot.clock.advance(DT)
+    assert _tick(leaf, robot) is F
+    assert "bias_x" in leaf.feedback_message and "TareWrist" in leaf.feedback_message
+    assert robot.arm.calls == []  # nothing moved
