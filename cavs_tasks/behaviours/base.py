@@ -43,7 +43,7 @@ from py_trees.ports import (
 )
 from py_trees.ports_utils import PortsLogger
 
-from cavs_tasks.drivers.base import FINGERS, Finger, FingerLimits, Workspace
+from cavs_tasks.drivers.base import FINGERS, Finger, FingerLimits, Robot, Workspace, WristWrench
 from cavs_tasks.errors import CavsError, ConfigError
 from cavs_tasks.model.modes import DEFAULT_THRESHOLDS, FrictionMode, ModeThresholds
 
@@ -61,6 +61,8 @@ __all__ = [
     "ports",
     "pose_target_check",
     "text_check",
+    "tool_axis_in_plane",
+    "wrist_of",
 ]
 
 
@@ -212,6 +214,37 @@ def _pose_target(value: object) -> str:
 def pose_target_check() -> PortCheck:
     """A pose name of the scene, or an explicit "x,y,z[,qx,qy,qz,qw]" in m."""
     return PortCheck('a pose name or "x,y,z[,qx,qy,qz,qw]" in m', _pose_target)
+
+
+def tool_axis_in_plane(q: tuple[float, float, float, float], axis: str) -> tuple[float, float]:
+    """The tool's ``axis`` in the horizontal plane, unit, from the quaternion (x, y, z, w).
+
+    "x" is along the tube as the planner holds the tool; "y" is the grip axis,
+    toward the left finger (the gripper's convention).
+
+    Raises:
+        ConfigError: If that axis is vertical.
+    """
+    x, y, z, w = q
+    if axis == "x":
+        ax, ay = 1 - 2 * (y * y + z * z), 2 * (x * y + z * w)
+    else:
+        ax, ay = 2 * (x * y - z * w), 1 - 2 * (x * x + z * z)
+    n = math.hypot(ax, ay)
+    if n < 1e-9:
+        raise ConfigError("arm.orientation", f"a tool {axis} axis off the vertical", q)
+    return ax / n, ay / n
+
+
+def wrist_of(owner: str, robot: Robot) -> WristWrench:
+    """``robot``'s wrist force/torque sensor.
+
+    Raises:
+        ConfigError: Naming ``owner``, if the robot has none.
+    """
+    if robot.wrench is None:
+        raise ConfigError(f"{owner}.setup(robot=...)", "a robot with a wrist wrench", None)
+    return robot.wrench
 
 
 def require(owner: str, kwargs: Mapping[str, Any], key: str, kind: type[Any]) -> Any:

@@ -46,12 +46,13 @@ from cavs_tasks.behaviours.base import (
     number_check,
     ports,
     require,
+    tool_axis_in_plane,
 )
 from cavs_tasks.behaviours.calibrate import DEFAULT_CONTACT_PX
 from cavs_tasks.drivers.base import FINGERS, Finger, FrictionLoop, MotionState, Pose, Robot
-from cavs_tasks.errors import CavsError, ConfigError
+from cavs_tasks.errors import CavsError
 
-__all__ = ["CONTACT_FRAMES", "CentreOnTube", "tool_y_in_plane"]
+__all__ = ["CONTACT_FRAMES", "CentreOnTube"]
 
 #: New frames in a row that must show contact before a finger counts as
 #: touching: one frame with contact could be noise (DEFAULT_CONTACT_PX is far
@@ -59,16 +60,6 @@ __all__ = ["CONTACT_FRAMES", "CentreOnTube", "tool_y_in_plane"]
 CONTACT_FRAMES = 2
 #: How close a finger must come to a commanded opening to count as there, m.
 ARRIVAL_M = 1e-4
-
-
-def tool_y_in_plane(q: tuple[float, float, float, float]) -> tuple[float, float]:
-    """The tool's y axis (the grip axis, toward the left finger) in the horizontal plane, unit."""
-    x, y, z, w = q
-    ax, ay = 2 * (x * y - z * w), 1 - 2 * (x * x + z * z)
-    n = math.hypot(ax, ay)
-    if n < 1e-9:
-        raise ConfigError("arm.orientation", "a tool y axis off the vertical", q)
-    return ax / n, ay / n
 
 
 class CentreOnTube(CavsBehaviour):
@@ -372,7 +363,7 @@ class CentreOnTube(CavsBehaviour):
     def _move_by(self, offset: float) -> None:
         assert self._robot is not None
         pose = self._robot.arm.pose()
-        ux, uy = tool_y_in_plane(pose.orientation)
+        ux, uy = tool_axis_in_plane(pose.orientation, "y")
         x, y, z = pose.position
         target = Pose((x + offset * ux, y + offset * uy, z), pose.orientation)
         self._robot.arm.move_to(target, max(self._values["approach_speed"], 0.01))

@@ -44,11 +44,13 @@ from cavs_tasks.behaviours.base import (
     number_check,
     ports,
     require,
+    tool_axis_in_plane,
+    wrist_of,
 )
 from cavs_tasks.behaviours.motions import TubePlanner
 from cavs_tasks.behaviours.slide_until import PullFilter
 from cavs_tasks.drivers.base import MotionState, Pose, Robot, WristWrench
-from cavs_tasks.errors import ConfigError, DriverError
+from cavs_tasks.errors import DriverError
 
 __all__ = ["SLIP_NOISE_M", "TUG_STEP_M", "TUG_WINDOW", "HookWithSearch", "search_offsets"]
 
@@ -81,15 +83,6 @@ def search_offsets(step: float, tries: int) -> list[float]:
             out.append(k * step)
         k += 1
     return out
-
-
-def _tool_x(q: tuple[float, float, float, float]) -> tuple[float, float]:
-    x, y, z, w = q
-    ax, ay = 1 - 2 * (y * y + z * z), 2 * (x * y + z * w)
-    n = math.hypot(ax, ay)
-    if n < 1e-9:
-        raise ConfigError("arm.orientation", "a tool x axis off the vertical", q)
-    return ax / n, ay / n
 
 
 class HookWithSearch(CavsBehaviour):
@@ -242,9 +235,7 @@ class HookWithSearch(CavsBehaviour):
 
     def _wrench(self) -> WristWrench:
         assert self._robot is not None
-        if self._robot.wrench is None:
-            raise ConfigError(f"{self.name}.setup(robot=...)", "a robot with a wrist wrench", None)
-        return self._robot.wrench
+        return wrist_of(self.name, self._robot)
 
     def begin(self) -> None:
         """Plan the nominal hooking and send the first lowering."""
@@ -254,7 +245,7 @@ class HookWithSearch(CavsBehaviour):
         self._start = self._robot.arm.pose()
         clear_start, over_clear, over_down = self._planner.hook_on_pin(self._start)
         self._over_clear, self._over_down = over_clear, over_down
-        self._u = _tool_x(over_clear.orientation)
+        self._u = tool_axis_in_plane(over_clear.orientation, "x")
         self._offsets = search_offsets(v["search_step"], v["tries"])
         self._try = 0
         self._results = []

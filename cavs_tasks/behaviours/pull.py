@@ -32,10 +32,10 @@ from cavs_tasks.behaviours.base import (
     number_check,
     ports,
     require,
+    wrist_of,
 )
 from cavs_tasks.behaviours.slide_until import WRENCH_WINDOW, PullFilter
-from cavs_tasks.drivers.base import FINGERS, FrictionLoop, Robot, WristWrench
-from cavs_tasks.errors import ConfigError
+from cavs_tasks.drivers.base import FINGERS, FrictionLoop, Robot
 from cavs_tasks.model.geometry import CavsGeometry
 from cavs_tasks.model.mechanics import DEFAULT_FORCE_CURVE, DEFAULT_FRICTION, friction_capacity
 from cavs_tasks.model.modes import DEFAULT_THRESHOLDS, FrictionMode
@@ -123,7 +123,7 @@ class TareWrist(CavsBehaviour):
     def poll(self) -> Status:
         """Average new readings; SUCCESS with the bias."""
         assert self._robot is not None
-        self._filter.add(_wrench(self.name, self._robot), self.name)
+        self._filter.add(wrist_of(self.name, self._robot), self.name)
         if not self._filter.full:
             return Status.RUNNING
         bx, by = self._filter.mean()
@@ -131,12 +131,6 @@ class TareWrist(CavsBehaviour):
         self.write_output("bias_y", by)
         self.feedback_message = f"wrist bias ({bx:+.2f}, {by:+.2f}) N"
         return Status.SUCCESS
-
-
-def _wrench(owner: str, robot: Robot) -> WristWrench:
-    if robot.wrench is None:
-        raise ConfigError(f"{owner}.setup(robot=...)", "a robot with a wrist wrench", None)
-    return robot.wrench
 
 
 class PullReaction(CavsBehaviour):
@@ -259,7 +253,7 @@ class PullReaction(CavsBehaviour):
         """Start at the SC target."""
         assert self._robot is not None
         self._values = self.read_inputs()
-        _wrench(self.name, self._robot)
+        wrist_of(self.name, self._robot)
         self._filter = PullFilter(REACTION_WINDOW)
         self._r = DEFAULT_THRESHOLDS.sc_target
 
@@ -272,7 +266,7 @@ class PullReaction(CavsBehaviour):
     def poll(self) -> Status:
         """Read the pull; squeeze one step when it nears the capacity. Always RUNNING."""
         assert self._robot is not None and self._friction is not None
-        self._filter.add(_wrench(self.name, self._robot), self.name)
+        self._filter.add(wrist_of(self.name, self._robot), self.name)
         if not self._filter.full:
             return Status.RUNNING
         v = self._values

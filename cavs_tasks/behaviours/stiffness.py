@@ -31,6 +31,8 @@ from cavs_tasks.behaviours.base import (
     number_check,
     ports,
     require,
+    tool_axis_in_plane,
+    wrist_of,
 )
 from cavs_tasks.behaviours.motions import MotionPlanner
 from cavs_tasks.behaviours.slide_until import PullFilter
@@ -56,16 +58,6 @@ def _direction(value: object) -> float:
     if isinstance(value, str) and value.strip() in _DIRECTIONS:
         return _DIRECTIONS[value.strip()]
     raise ValueError(value)
-
-
-def _tool_x(q: tuple[float, float, float, float]) -> tuple[float, float]:
-    """The tool's x axis in the horizontal plane (unit), from the quaternion (x, y, z, w)."""
-    x, y, z, w = q
-    ax, ay = 1 - 2 * (y * y + z * z), 2 * (x * y + z * w)
-    n = math.hypot(ax, ay)
-    if n < 1e-9:
-        raise ConfigError("arm.orientation", "a tool x axis off the vertical", q)
-    return ax / n, ay / n
 
 
 class EstimateAxialStiffness(CavsBehaviour):
@@ -146,9 +138,7 @@ class EstimateAxialStiffness(CavsBehaviour):
 
     def _wrench(self) -> WristWrench:
         assert self._robot is not None
-        if self._robot.wrench is None:
-            raise ConfigError(f"{self.name}.setup(robot=...)", "a robot with a wrist wrench", None)
-        return self._robot.wrench
+        return wrist_of(self.name, self._robot)
 
     def begin(self) -> None:
         """Read the ports; start the first reading, standing still."""
@@ -189,7 +179,7 @@ class EstimateAxialStiffness(CavsBehaviour):
                 return Status.RUNNING
             if self._phase == "before":
                 self._before = self._filter.mean()
-                ux, uy = _tool_x(self._start.orientation)
+                ux, uy = tool_axis_in_plane(self._start.orientation, "x")
                 step = self._values["direction"] * self._values["stretch_m"]
                 x, y, z = self._start.position
                 self._move(Pose((x + step * ux, y + step * uy, z), self._start.orientation))

@@ -13,7 +13,7 @@ import pytest
 from py_trees.common import Status
 
 from cavs_tasks.behaviours import CentreOnTube, HookWithSearch
-from cavs_tasks.behaviours.centre import tool_y_in_plane
+from cavs_tasks.behaviours.base import tool_axis_in_plane
 from cavs_tasks.behaviours.hook_search import search_offsets
 from cavs_tasks.drivers.base import Finger
 from cavs_tasks.task.plan import Planner
@@ -75,7 +75,7 @@ def test_an_offset_tube_moves_the_tool_by_the_felt_offset(planner: Planner) -> N
     assert status is Status.SUCCESS, leaf.feedback_message
     assert "after 2 probe(s); offsets +5." in leaf.feedback_message
     (call,) = robot.arm.calls
-    ux, uy = tool_y_in_plane(start.orientation)
+    ux, uy = tool_axis_in_plane(start.orientation, "y")
     moved = [a - b for a, b in zip(call.waypoints[-1].position, start.position, strict=True)]
     assert moved[0] == pytest.approx(0.005 * ux, abs=6e-4)
     assert moved[1] == pytest.approx(0.005 * uy, abs=6e-4)
@@ -176,10 +176,10 @@ def test_a_slow_fall_is_not_a_seated_hook(planner: Planner) -> None:
 def test_a_tube_slipping_through_the_grip_stops_the_search_with_the_tube_held(
     planner: Planner, try_2_pull: float, slipped: bool
 ) -> None:
-    from cavs_tasks.behaviours.hook_search import _tool_x
-
     robot, wrench = _hook_rig(planner)
-    ux, uy = _tool_x(planner.hook_on_pin(planner.nominal_start("hook_on_pin"))[-1].orientation)
+    ux, uy = tool_axis_in_plane(
+        planner.hook_on_pin(planner.nominal_start("hook_on_pin"))[-1].orientation, "x"
+    )
 
     def pull(newtons: float) -> None:  # toward the cylinder, against the tool's x axis
         wrench.set((-newtons * ux, -newtons * uy, 0.0))
@@ -210,12 +210,10 @@ def test_a_tube_slipping_through_the_grip_stops_the_search_with_the_tube_held(
 
 
 def test_the_first_miss_recentres_the_search_on_the_measured_stretch(planner: Planner) -> None:
-    from cavs_tasks.behaviours.hook_search import _tool_x
-
     bias = (0.3, -0.2)
     robot, wrench = _hook_rig(planner)
     start = planner.nominal_start("hook_on_pin")
-    ux, uy = _tool_x(planner.hook_on_pin(start)[-1].orientation)
+    ux, uy = tool_axis_in_plane(planner.hook_on_pin(start)[-1].orientation, "x")
 
     def pull(newtons: float) -> None:  # toward the cylinder, plus the wrist's bias
         wrench.set((bias[0] - newtons * ux, bias[1] - newtons * uy, 0.0))
