@@ -6,25 +6,23 @@ the returned position to the gripper.
 """
 
 from cavs_tasks.control.bang_bang import BangBangController
-from cavs_tasks.control.controller import FINGER_NAMES, FrictionController, check_r_img
+from cavs_tasks.control.controller import FrictionController, check_r_img
 from cavs_tasks.control.convergence import (
     DEFAULT_CONVERGENCE,
     NOISE_MARGIN,
     ConvergenceRule,
     ConvergenceWindow,
 )
-from cavs_tasks.control.mode_control import FingerCommand, FingerTravel, FrictionModeControl
+from cavs_tasks.control.mode_control import FingerCommand, FrictionModeControl
 from cavs_tasks.control.model_based import ModelBasedController
 
 __all__ = [
     "DEFAULT_CONVERGENCE",
-    "FINGER_NAMES",
     "NOISE_MARGIN",
     "BangBangController",
     "ConvergenceRule",
     "ConvergenceWindow",
     "FingerCommand",
-    "FingerTravel",
     "FrictionController",
     "FrictionModeControl",
     "ModelBasedController",

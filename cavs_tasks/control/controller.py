@@ -10,10 +10,7 @@ from typing import Protocol, runtime_checkable
 from cavs_tasks.errors import ConfigError, ModelInputError
 from cavs_tasks.model.geometry import R_MAX
 
-__all__ = ["FINGER_NAMES", "FrictionController", "check_config_number", "check_r_img"]
-
-FINGER_NAMES: tuple[str, str] = ("left", "right")
-"""The fingers i in {left, right} of eq. (12); ``drivers.base.Finger`` values are equal to these."""
+__all__ = ["FrictionController", "check_config_number", "check_r_img"]
 
 
 @runtime_checkable

@@ -15,13 +15,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from enum import Enum, StrEnum
+from enum import Enum
 from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
 
 from cavs_tasks.errors import ConfigError
+from cavs_tasks.model.fingers import FINGERS, Finger, FingerLimits
 from cavs_tasks.model.modes import FrictionMode
 
 __all__ = [
@@ -47,15 +48,6 @@ __all__ = [
     "WristWrench",
 ]
 
-
-class Finger(StrEnum):
-    """One of the gripper's two fingers, i in {left, right} of eq. (12)."""
-
-    LEFT = "left"
-    RIGHT = "right"
-
-
-FINGERS: tuple[Finger, Finger] = (Finger.LEFT, Finger.RIGHT)
 
 #: A fingertip frame older than this is stale, s: the friction loop's default
 #: limit and the ROS 2 diagnostics' before a loop is attached. Not in the paper:
@@ -138,28 +130,6 @@ class MotionStatus:
 
     state: MotionState
     reason: str = ""
-
-
-@dataclass(frozen=True)
-class FingerLimits:
-    """Travel of one finger along the grip axis, metres (opening positive).
-
-    Raises:
-        ConfigError: If the range is empty or not finite.
-    """
-
-    min_m: float
-    max_m: float
-
-    def __post_init__(self) -> None:
-        if not (math.isfinite(self.min_m) and math.isfinite(self.max_m)):
-            raise ConfigError("finger_limits", "finite bounds in m", (self.min_m, self.max_m))
-        if not self.min_m < self.max_m:
-            raise ConfigError("finger_limits", "min_m < max_m", (self.min_m, self.max_m))
-
-    def contains(self, position_m: float) -> bool:
-        """Whether a finger position (m) is within travel, bounds included."""
-        return self.min_m <= position_m <= self.max_m
 
 
 @dataclass(frozen=True)

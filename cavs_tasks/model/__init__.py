@@ -1,5 +1,6 @@
 """The sensible CAVS as mathematics: camera model, friction modes, mechanics. No I/O, no clock."""
 
+from cavs_tasks.model.fingers import FINGERS, Finger, FingerLimits
 from cavs_tasks.model.geometry import R_MAX, CavsGeometry, Eq9Form, LinkagePose
 from cavs_tasks.model.limits import DEFAULT_OVERLOAD, OverloadLimit
 from cavs_tasks.model.mechanics import (
@@ -23,9 +24,12 @@ __all__ = [
     "DEFAULT_FRICTION",
     "DEFAULT_OVERLOAD",
     "DEFAULT_THRESHOLDS",
+    "FINGERS",
     "R_MAX",
     "CavsGeometry",
     "Eq9Form",
+    "Finger",
+    "FingerLimits",
     "ForceCurve",
     "FrictionCoefficients",
     "FrictionMode",

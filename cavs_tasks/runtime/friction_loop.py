@@ -59,9 +59,6 @@ __all__ = ["FrameRecord", "FrictionModeLoop", "LoopFault", "LoopSettings"]
 #: Command changes smaller than this are not sent, m (a nanometre: float round-off).
 _SAME_COMMAND_M = 1e-9
 
-#: The controller's names of the fingers (``Finger.value`` is slow to look up per frame).
-_NAMES: dict[Finger, str] = {f: f.value for f in FINGERS}
-
 
 @dataclass(frozen=True)
 class LoopSettings:
@@ -207,8 +204,8 @@ class FrictionModeLoop:
         self._control.checked_r_target(mode, r_target)
         positions = self._robot.gripper.positions()
         for f in fingers:
-            self._control.sync_position(f.value, positions[f] * 1000.0)
-        self._control.set_target(mode, [f.value for f in fingers], r_target)
+            self._control.sync_position(f, positions[f])
+        self._control.set_target(mode, fingers, r_target)
         for f in fingers:
             self._touched[f] = self._lost[f] = False
             self._sent[f] = None
@@ -283,10 +280,9 @@ class FrictionModeLoop:
             if sensor.sc_area_px is None:
                 continue
             r, _, contact = sensor.from_area(area)
-            name = _NAMES[f]
             if r > self._hold_r_img:
                 limit = self._hold_r_img
-                self._stop(f, f"{name} r_img {r:.2f} above the overload limit {limit:.3f}")
+                self._stop(f, f"{f} r_img {r:.2f} above the overload limit {limit:.3f}")
                 self._set_state(f, r, contact, frame.stamp, age, False, False)
                 continue
             if self.fault is not None:
@@ -297,16 +293,16 @@ class FrictionModeLoop:
             elif self._touched[f] and not self._lost[f]:
                 # The object left this finger: hold it rather than close onto nothing.
                 self._lost[f] = True
-                self._control.clear_target([name])
+                self._control.clear_target([f])
             if age > settings.late_after_s:
                 # A late frame shows the past: hold (no step on it) until frames are fresh.
                 self.frames_late += 1
                 self._set_state(f, r, contact, frame.stamp, age, False, False)
                 continue
             try:
-                cmd = self._control.update(name, r, at_capture * 1000.0)
+                cmd = self._control.update(f, r, at_capture)
             except SafetyLimitError as exc:
-                self._stop(f, f"{name} finger outside its travel at capture: {exc}")
+                self._stop(f, f"{f} finger outside its travel at capture: {exc}")
                 continue
             command = math.nan
             sent = self._sent[f]
@@ -322,7 +318,7 @@ class FrictionModeLoop:
                         frame.stamp,
                         f,
                         r,
-                        self._control.target(name),
+                        self._control.target(f),
                         cmd.converged,
                         at_capture,
                         command,
@@ -362,7 +358,7 @@ class FrictionModeLoop:
         self._state[f] = FingerState(
             r_img=r,
             mode=self._thresholds.classify(r),
-            target=self._control.target(_NAMES[f]),
+            target=self._control.target(f),
             converged=converged,
             contact=contact,
             stamp=stamp,

@@ -32,12 +32,11 @@ import py_trees
 from cavs_tasks.band import WorldDraw, sim_world
 from cavs_tasks.control import (
     BangBangController,
-    FingerTravel,
     FrictionController,
     FrictionModeControl,
     ModelBasedController,
 )
-from cavs_tasks.drivers.base import FINGERS, Finger, Operator, Robot
+from cavs_tasks.drivers.base import Finger, Operator, Robot
 from cavs_tasks.drivers.sim import SimBackend, SimConfig, SimWorld, sim_calibration
 from cavs_tasks.errors import ConfigError, DriverError
 from cavs_tasks.model.geometry import CavsGeometry
@@ -92,15 +91,8 @@ def friction_loop_for(
     settings: LoopSettings | None = None,
 ) -> FrictionModeLoop:
     """The friction-mode loop over ``robot`` with the named controller."""
-    limits = robot.gripper.limits
-    travel = {
-        f.value: FingerTravel(limits[f].min_m * 1000, limits[f].max_m * 1000) for f in FINGERS
-    }
-    positions = robot.gripper.positions()
     control = FrictionModeControl(
-        make_controller(controller, geometry),
-        travel,
-        {f.value: positions[f] * 1000 for f in FINGERS},
+        make_controller(controller, geometry), robot.gripper.limits, robot.gripper.positions()
     )
     return FrictionModeLoop(
         robot, control, dict(references_px or {}), RedAreaDetector(), settings=settings

@@ -11,9 +11,10 @@ from py_trees.common import Status
 
 from cavs_tasks.behaviours import PullReaction, TareWrist
 from cavs_tasks.behaviours.pull import NOMINAL_SC_CAPACITY_N, REACTION_WINDOW
-from cavs_tasks.control import BangBangController, FingerTravel, FrictionModeControl
+from cavs_tasks.control import BangBangController, FrictionModeControl
 from cavs_tasks.drivers.base import Finger
 from cavs_tasks.errors import ConfigError
+from cavs_tasks.model.fingers import FINGERS, FingerLimits
 from cavs_tasks.model.modes import FrictionMode
 from cavs_tasks.testing import FakeWrench, make_robot
 from cavs_tasks.testing.rig import FakeRobot
@@ -107,7 +108,7 @@ def test_a_robot_without_a_wrist_fails_the_reaction_with_the_reason() -> None:
 
 def _control() -> FrictionModeControl:
     return FrictionModeControl(
-        BangBangController(), FingerTravel(min_mm=-10.0, max_mm=10.0), {"left": 0.0, "right": 0.0}
+        BangBangController(), FingerLimits(min_m=-0.010, max_m=0.010), dict.fromkeys(FINGERS, 0.0)
     )
 
 
@@ -124,11 +125,11 @@ def test_an_lc_target_takes_no_squeeze() -> None:
 
 def test_an_sc_squeeze_drives_the_finger_toward_it() -> None:
     control = _control()
-    control.set_target(FrictionMode.SC, ["left"], r_target=1.04)
+    control.set_target(FrictionMode.SC, [Finger.LEFT], r_target=1.04)
     # At r_img 1.02 an SC target of 1.00 would open; a squeeze of 1.04 closes.
-    assert control.update("left", 1.02).delta_mm < 0.0
-    control.set_target(FrictionMode.SC, ["left"])
-    assert control.update("left", 1.02).delta_mm > 0.0
+    assert control.update(Finger.LEFT, 1.02).delta_m < 0.0
+    control.set_target(FrictionMode.SC, [Finger.LEFT])
+    assert control.update(Finger.LEFT, 1.02).delta_m > 0.0
 
 
 def test_set_friction_mode_passes_its_squeeze_and_wait_converges_on_it() -> None:

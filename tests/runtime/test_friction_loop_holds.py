@@ -8,7 +8,7 @@ from collections.abc import Mapping
 
 import pytest
 
-from cavs_tasks.control import BangBangController, FingerTravel, FrictionModeControl
+from cavs_tasks.control import BangBangController, FrictionModeControl
 from cavs_tasks.drivers.base import FINGERS, Finger, FingerLimits, Robot
 from cavs_tasks.model.geometry import CavsGeometry
 from cavs_tasks.model.limits import DEFAULT_OVERLOAD
@@ -161,7 +161,7 @@ def test_a_refused_finger_command_faults_the_loop_and_holds() -> None:
     cameras = FakeCameras(shape=(40, 50), red_px={L: 300, R: 300})
     robot = Robot(FakeArm(), gripper, cameras, clock)
     control = FrictionModeControl(
-        BangBangController(), FingerTravel(-5.0, 20.0), {f.value: 0.0 for f in FINGERS}
+        BangBangController(), FingerLimits(-0.005, 0.020), dict.fromkeys(FINGERS, 0.0)
     )
     loop = FrictionModeLoop(robot, control, dict.fromkeys(FINGERS, float(REFERENCE_PX)))
     loop.set_target(FrictionMode.SC)

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from scripted_sequence import run_sequence, tube_steps
 
-from cavs_tasks.control import FingerCommand, FingerTravel, FrictionModeControl
+from cavs_tasks.control import FingerCommand, FrictionModeControl
 from cavs_tasks.drivers.base import FINGERS, Finger, Frame, Robot
 from cavs_tasks.drivers.sim import SimConfig, SimWorld
 from cavs_tasks.drivers.sim.calibration import sim_calibration
@@ -38,7 +38,9 @@ PERIOD_S = 1.0 / 30.0
 class _FromLastCommand(FrictionModeControl):
     """The control with the pairing removed: every step starts from the last command."""
 
-    def update(self, finger: str, r_img: float, position_mm: float | None = None) -> FingerCommand:
+    def update(
+        self, finger: Finger, r_img: float, position_m: float | None = None
+    ) -> FingerCommand:
         return super().update(finger, r_img)
 
 
@@ -53,11 +55,10 @@ def _grasp_and_hold(
     if pairing:
         loop = friction_loop_for(world.robot, controller, config.geometry, references)
     else:
-        start = world.gripper.positions()
         control = _FromLastCommand(
             make_controller(controller, config.geometry),
-            FingerTravel(config.gripper.min_m * 1000, config.gripper.max_m * 1000),
-            {f.value: start[f] * 1000 for f in FINGERS},
+            world.gripper.limits,
+            world.gripper.positions(),
         )
         loop = FrictionModeLoop(world.robot, control, references)
     result = run_sequence(world, loop, Planner(scene), tube_steps()[:1])
