@@ -219,7 +219,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if world is not None:
         summary["world"] = world
     if runner.recorder is not None:
-        runner.recorder.write(out, summary, plot=args.plot)
+        runner.recorder.write(out, summary)
+        if args.plot and runner.recorder.frames:
+            from cavs_tasks.plots.run import plot_r_img
+
+            plot_r_img(runner.recorder.frames, out / "r_img.png")
     if args.json:
         print(json.dumps(summary, sort_keys=True))
     else:
@@ -277,6 +281,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         run_campaign,
         write_campaign,
     )
+    from cavs_tasks.campaign.report import PLOT_NAME
     from cavs_tasks.runtime.session import sim_runner
 
     if (args.task is None) == (args.tree is None):
@@ -322,6 +327,10 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         progress = None if args.json or args.quiet else Progress(runs)
         result = run_campaign(spec, seeds, workers, factory, on_row=progress)
     summary = write_campaign(out, result, spec, band, runs)
+    if result.rows:
+        from cavs_tasks.plots.campaign import plot_success
+
+        plot_success(result.rows, band, out / PLOT_NAME)
     if args.json:
         print(json.dumps(summary, sort_keys=True))
     else:

@@ -32,7 +32,8 @@ LAYERS: tuple[tuple[tuple[str, ...], ...], ...] = (
     (("recording",),),
     (("runtime",),),
     (("campaign",),),
-    (("plots",), ("recording.inspect",)),
+    (("plots",),),
+    (("recording.inspect",),),
     (("nodes",),),
     # The MuJoCo engine: above the simulator whose arm, gripper commands and
     # cameras it reuses; its run assembly above the runtime it assembles.

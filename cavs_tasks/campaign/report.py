@@ -1,4 +1,4 @@
-"""A campaign's records: the per-run CSV, the summary JSON, the plot and a progress line.
+"""A campaign's records: the per-run CSV, the summary JSON and a progress line.
 
 A campaign folder holds
 
@@ -9,7 +9,8 @@ A campaign folder holds
   draws and over the feasible ones), failures counted by reason, unsafe
   events, the infeasible share by parameter, and the command that reproduces
   each failed run; ``partial`` is true if it was interrupted;
-- ``success_by_parameter.png``: the success rate against each drawn
+- ``success_by_parameter.png`` (``PLOT_NAME``, drawn by
+  :mod:`cavs_tasks.plots.campaign`): the success rate against each drawn
   parameter, in bins with their Wilson intervals;
 - ``errors/seed-N.txt``: the traceback of each errored run.
 """
@@ -30,7 +31,7 @@ from cavs_tasks.campaign.executor import CampaignResult
 from cavs_tasks.campaign.stats import binned_share, count_by, reason_kind, wilson_interval
 from cavs_tasks.campaign.worker import CampaignSpec, Row
 
-__all__ = ["CSV_NAME", "Progress", "csv_rows", "plot_success", "summarise", "write_campaign"]
+__all__ = ["BINS", "CSV_NAME", "PLOT_NAME", "Progress", "csv_rows", "summarise", "write_campaign"]
 
 CSV_NAME = "runs.csv"
 SUMMARY_NAME = "summary.json"
@@ -158,56 +159,13 @@ def summarise(
     }
 
 
-def plot_success(rows: Sequence[Row], band: WorldBand, path: Path) -> None:
-    """Success rate against each drawn parameter: binned, with 95 % Wilson intervals."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = list(band.drawn)
-    judged = [r for r in rows if "values" in r]
-    cols = 4
-    nrows = max(1, math.ceil(len(names) / cols))
-    fig, axes = plt.subplots(nrows, cols, figsize=(3.2 * cols, 2.4 * nrows), dpi=100, squeeze=False)
-    for ax, name in zip(axes.flat, names, strict=False):
-        q = band.quantities[name]
-        bins = binned_share(
-            [r["values"][name] for r in judged],
-            [r["outcome"] == "success" for r in judged],
-            q.low,
-            q.high,
-            2 * BINS,
-        )
-        mids, rates, err_lo, err_hi = [], [], [], []
-        for a, b, k, n in bins:
-            if n == 0:
-                continue
-            lo, hi = wilson_interval(k, n)
-            mids.append((a + b) / 2)
-            rates.append(100 * k / n)
-            err_lo.append(max(0.0, 100 * (k / n - lo)))  # >= 0 up to rounding
-            err_hi.append(max(0.0, 100 * (hi - k / n)))
-        ax.errorbar(mids, rates, yerr=[err_lo, err_hi], fmt="o-", ms=3, lw=1, capsize=2)
-        ax.axvline(q.nominal, color="grey", ls=":", lw=1)
-        ax.set_ylim(-5, 105)
-        pending = " (not simulated yet)" if name in PENDING else ""
-        ax.set_title(f"{name} [{q.spec.unit}]{pending}", fontsize=8)
-        ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[len(names) :]:
-        ax.axis("off")
-    fig.suptitle(
-        f"success against each drawn parameter ({len(judged)} runs; dotted: nominal)", fontsize=9
-    )
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-
-
 def write_campaign(
     out: Path, result: CampaignResult, spec: CampaignSpec, band: WorldBand, planned: int
 ) -> dict[str, Any]:
-    """Write the campaign folder (CSV, summary, plot, tracebacks); return the summary."""
+    """Write the campaign folder (CSV, summary, tracebacks); return the summary.
+
+    The plot (``PLOT_NAME``) is drawn apart, by :func:`cavs_tasks.plots.campaign.plot_success`.
+    """
     out.mkdir(parents=True, exist_ok=True)
     _write_csv(out / CSV_NAME, result.rows, band)
     errors = out / "errors"
@@ -218,8 +176,6 @@ def write_campaign(
     summary = summarise(result, spec, band, planned)
     summary["run_dir"] = str(out)
     (out / SUMMARY_NAME).write_text(json.dumps(summary, indent=2, sort_keys=True), encoding="utf-8")
-    if result.rows:
-        plot_success(result.rows, band, out / PLOT_NAME)
     return summary
 
 

@@ -172,7 +172,7 @@ def inspect_run(run: Path, out: Path | None = None) -> str:
     Raises:
         CavsError: As :func:`read_run`.
     """
-    from cavs_tasks.runtime.plot import plot_r_img
+    from cavs_tasks.plots.run import plot_r_img
 
     path = _mcap_path(run)
     data = read_run(path)

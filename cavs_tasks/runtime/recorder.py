@@ -146,8 +146,12 @@ class Recorder:
         if self.stream is not None:
             self.stream.on_tick(t, tick, root, self._step)
 
-    def write(self, run_dir: Path, summary: Mapping[str, Any], plot: bool = True) -> None:
-        """Write trace.csv, transitions.csv, summary.json, r_img.png (if ``plot``); end the MCAP."""
+    def write(self, run_dir: Path, summary: Mapping[str, Any]) -> None:
+        """Write trace.csv, transitions.csv and summary.json; end the MCAP.
+
+        The run's figure is drawn apart, from :attr:`frames`, by
+        :func:`cavs_tasks.plots.run.plot_r_img` (``run --plot``).
+        """
         run_dir.mkdir(parents=True, exist_ok=True)
         with (run_dir / "trace.csv").open("w", newline="", encoding="utf-8") as fh:
             writer = csv.DictWriter(fh, fieldnames=TRACE_FIELDS)
@@ -162,9 +166,5 @@ class Recorder:
         (run_dir / "summary.json").write_text(
             json.dumps(summary, indent=2, sort_keys=True) + "\n", encoding="utf-8"
         )
-        if plot and self.frames:
-            from cavs_tasks.runtime.plot import plot_r_img
-
-            plot_r_img(self.frames, run_dir / "r_img.png")
         if self.stream is not None:
             self.stream.finish(summary)

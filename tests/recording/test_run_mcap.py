@@ -151,7 +151,7 @@ def test_recording_does_not_change_the_run(tmp_path: Path) -> None:
         )
         result = runner.run()
         assert runner.recorder is not None
-        runner.recorder.write(tmp_path / name, result.summary(), plot=False)
+        runner.recorder.write(tmp_path / name, result.summary())
         traces.append(_trace(tmp_path / name))
     assert (tmp_path / "on" / "run.mcap").exists() and not (tmp_path / "off" / "run.mcap").exists()
     assert traces[0] == traces[1]
@@ -170,7 +170,7 @@ def test_a_recording_that_could_not_be_written_is_reported_not_lost(tmp_path: Pa
     runner.recorder.stream._file.close()  # as if the disk went away under the run
     result = runner.run()
     with pytest.raises(CavsError) as err:
-        runner.recorder.write(tmp_path, result.summary(), plot=False)
+        runner.recorder.write(tmp_path, result.summary())
     assert err.value.field == "run.mcap"
     assert "written in full" in str(err.value)
     assert (tmp_path / "summary.json").exists()

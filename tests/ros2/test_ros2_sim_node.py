@@ -114,7 +114,7 @@ def test_the_tube_routine_succeeds_end_to_end_over_ros2(tmp_path: Path) -> None:
     assert "TubeRoutine" in snapshots[-1]
     assert runner.recorder is not None
     # The same recording as on the simulator, of what the robot published.
-    runner.recorder.write(run_dir, result.summary(), plot=False)
+    runner.recorder.write(run_dir, result.summary())
     schemas, messages, metadata = read_all(run_dir / "run.mcap")
     expected = expected_topics("jpeg")
     assert {t: schemas.get(t) for t in expected} == expected

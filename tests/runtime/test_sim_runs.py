@@ -82,7 +82,7 @@ def test_the_tree_success_is_not_enough_when_the_referee_fails() -> None:
     assert "the tree returned SUCCESS but the referee failed the task" in result.reasons
 
 
-def test_the_run_folder_has_the_trace_the_transitions_the_summary_and_the_plot(
+def test_the_run_folder_has_the_trace_the_transitions_and_the_summary(
     tmp_path: Path,
 ) -> None:
     runner, _ = sim_runner(record=True, settings=RunSettings(max_time_s=8.0))
@@ -102,7 +102,6 @@ def test_the_run_folder_has_the_trace_the_transitions_the_summary_and_the_plot(
     assert len(stamps) == len(set(stamps)) and stamps == sorted(stamps)
     assert {r["step"] for r in rows} >= {"Grasp"}
     assert (tmp_path / "transitions.csv").read_text().count("\n") > 5
-    assert (tmp_path / "r_img.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_ctrl_c_stops_the_arm_and_holds_the_fingers() -> None:
@@ -126,6 +125,8 @@ def test_the_plot_draws_every_frame_of_each_finger(
 ) -> None:
     import matplotlib.axes
 
+    from cavs_tasks.plots.run import plot_r_img
+
     runner, _ = sim_runner(record=True, settings=RunSettings(max_time_s=4.0))
     result = runner.run()
     assert runner.recorder is not None
@@ -137,7 +138,8 @@ def test_the_plot_draws_every_frame_of_each_finger(
         return plot(self, *args, **kwargs)
 
     monkeypatch.setattr(matplotlib.axes.Axes, "plot", spy)
-    runner.recorder.write(tmp_path, result.summary())
+    plot_r_img(runner.recorder.frames, tmp_path / "r_img.png")
+    assert (tmp_path / "r_img.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     per_finger = result.frames // 2
     assert drawn["r_img left (every frame)"] == drawn["r_img right (every frame)"] == per_finger
     assert per_finger > 4.0 * 30 * 0.5  # at the camera rate, not the 10 Hz tick

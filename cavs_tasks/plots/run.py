@@ -1,4 +1,4 @@
-"""The r_img of every camera frame of a run, in the manner of Fig. 11 of the paper."""
+"""``run --plot``: the r_img of every camera frame of a run, in the manner of Fig. 11."""
 
 from __future__ import annotations
 
