@@ -300,6 +300,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         controller=args.controller,
         scene_file=args.scene,
         max_time_s=args.max_time,
+        leaf_modules=tuple(args.leaves or ()),
     )
     # Everything but the world is the same for every run: check it once, here,
     # so a bad task, tree or scene is a usage error and not N errored runs.
@@ -515,6 +516,13 @@ def _parser() -> argparse.ArgumentParser:
         "help": "a folder of BT XML task files, searched after the package's (repeatable)",
     }
     run.add_argument("--tasks-dir", **tasks_dir)  # type: ignore[arg-type]
+    leaves = {
+        "action": "append",
+        "metavar": "MODULE",
+        "help": "a Python module or .py file whose LEAVES (your own leaves) the BT XML may "
+        "name (repeatable)",
+    }
+    run.add_argument("--leaves", **leaves)  # type: ignore[arg-type]
     run.add_argument("--ros-config", help="ROS 2 names/QoS YAML (ros2 backend)")
     run.add_argument("--max-time", type=number("s", above=0.0), default=600.0, help="time limit, s")
     run.add_argument("--quiet", action="store_true", help="no live progress")
@@ -548,6 +556,7 @@ def _parser() -> argparse.ArgumentParser:
     camp.add_argument("--controller", choices=("model", "eq12"), default="model")
     camp.add_argument("--scene", help="a scene YAML file (default: the packaged Fig. 10 plate)")
     camp.add_argument("--max-time", type=float, default=600.0, help="time limit of a run, s")
+    camp.add_argument("--leaves", **leaves)  # type: ignore[arg-type]
     camp.add_argument("--out", help="campaign folder (default runs/<time>-campaign-<task>)")
     camp.add_argument("--json", action="store_true", help="print the summary JSON, no progress")
     camp.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -567,6 +576,7 @@ def _parser() -> argparse.ArgumentParser:
         "--builtin", action="store_true", help="models: also list BT.CPP's standard nodes"
     )
     tree.add_argument("--tasks-dir", **tasks_dir)  # type: ignore[arg-type]
+    tree.add_argument("--leaves", **leaves)  # type: ignore[arg-type]
     tree.set_defaults(func=_cmd_tree)
 
     plot = sub.add_parser("model-plot", help="write Fig. 7 (r_img against d) as a PNG")
@@ -591,6 +601,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     try:
+        if getattr(args, "leaves", None):
+            from cavs_tasks.trees.user_leaves import register_leaves_from
+
+            for module in args.leaves:
+                register_leaves_from(module)
         code: int = args.func(args)
     except CavsError as exc:
         print(f"cavs-tasks: error: {exc}", file=sys.stderr)

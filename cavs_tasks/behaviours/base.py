@@ -3,10 +3,12 @@
 Every leaf of the library is a :class:`CavsBehaviour`, a py_trees behaviour
 with :class:`TypedPorts` (py_trees' :class:`~py_trees.ports.PortsMixin`):
 
-- Its ports are declared in ``INPUT_PORTS`` (py_trees
-  :class:`~py_trees.ports.PortInformation`) and each has a :class:`PortCheck`
-  in ``CHECKS`` that parses and validates a value, whether it comes from XML
-  text, from Python or, through a ``{key}`` reference, from the blackboard.
+- Its input ports are declared once, in ``PORTS = inputs(...)``: each port's
+  py_trees :class:`~py_trees.ports.PortInformation` with the
+  :class:`PortCheck` that parses and validates a value, whether it comes from
+  XML text, from Python or, through a ``{key}`` reference, from the
+  blackboard. ``INPUT_PORTS`` and ``CHECKS`` are derived from it, bases'
+  ports first; a class that assigns them itself is refused.
 - A value given to the constructor in Python, or as a constant attribute in
   BT XML, is checked once and kept; a ``{key}`` port is read (once, in
   ``initialise``) from the blackboard through py_trees' ports, which the BT
@@ -296,7 +298,8 @@ class Limits(NamedTuple):
 class TypedPorts(PortsMixin):
     """Ports checked by a :class:`PortCheck` each, whatever their source (a mixin).
 
-    A node's ``INPUT_PORTS`` each have a check in ``CHECKS``. A value given in
+    A node declares its input ports once, in ``PORTS`` (:func:`inputs`); its
+    ``INPUT_PORTS`` and their checks, ``CHECKS``, are derived. A value given in
     Python (:meth:`init_ports`) or as a constant XML attribute is checked once
     and kept; a ``{key}`` port is read from the blackboard and checked when
     :meth:`read_inputs` is called; otherwise the port's default applies.
@@ -313,15 +316,24 @@ class TypedPorts(PortsMixin):
     def __init_subclass__(cls, **kwargs: Any) -> None:
         """Derive ``INPUT_PORTS`` and ``CHECKS`` from the class's and its bases' ``PORTS``.
 
-        Before py_trees registers the class (a class that also assigns
-        ``OUTPUT_PORTS`` is registered under its name, for BT XML).
+        Before py_trees registers the class (a class with ports is registered
+        under its name in py_trees' own registry, for its XML parser).
         """
+        declared = [name for name in ("INPUT_PORTS", "CHECKS") if name in cls.__dict__]
+        if declared:
+            raise ConfigError(
+                f"{cls.__name__}.{declared[0]}",
+                "input ports declared once, as PORTS = inputs(port=(PortInformation, PortCheck))",
+                declared[0],
+            )
         if "PORTS" in cls.__dict__:
             table: dict[str, tuple[PortInformation, PortCheck]] = {}
             for klass in reversed(cls.__mro__):
                 table.update(klass.__dict__.get("PORTS", {}))
             cls.INPUT_PORTS = {port: info for port, (info, _) in table.items()}
             cls.CHECKS = {port: check for port, (_, check) in table.items()}
+            if not hasattr(cls, "OUTPUT_PORTS"):
+                cls.OUTPUT_PORTS = {}  # a leaf that writes nothing need not say so
         super().__init_subclass__(**kwargs)
 
     SCENE_REFS: ClassVar[Mapping[str, str]] = {}

@@ -206,7 +206,7 @@ class Guarded(PortsMixin, Parallel):
         ConfigError: With fewer than two children.
     """
 
-    INPUT_PORTS = ports()
+    INPUT_PORTS = ports()  # a composite, not TypedPorts: no ports
     OUTPUT_PORTS = ports()
 
     def __init__(

@@ -308,7 +308,7 @@ class WrapAroundCylinder(PortlessMotion):
     METHOD = "wrap_around_cylinder"
     KIND = "wrap"
     INSTRUCTION = "Wrap the tube around the cylinder, keeping it in contact"
-    INPUT_PORTS = ports()
+    PORTS = inputs()
     OUTPUT_PORTS = ports()
 
 
@@ -319,7 +319,7 @@ class HookOnPin(PortlessMotion):
     METHOD = "hook_on_pin"
     KIND = "hook"
     INSTRUCTION = "Carry the hook over the pin, stretching the tube, and lower it onto the pin"
-    INPUT_PORTS = ports()
+    PORTS = inputs()
     OUTPUT_PORTS = ports()
 
 
@@ -330,7 +330,7 @@ class Release(PortlessMotion):
     METHOD = "release"
     KIND = "release"
     INSTRUCTION = "Slide the fingertips up off the tube"
-    INPUT_PORTS = ports()
+    PORTS = inputs()
     OUTPUT_PORTS = ports()
 
 

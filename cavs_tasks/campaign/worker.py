@@ -35,6 +35,8 @@ class CampaignSpec:
         controller: "model" or "eq12".
         scene_file: A scene YAML file; None for the packaged plate.
         max_time_s: Time limit of one run, s of sim time.
+        leaf_modules: Modules of users' leaves (``--leaves``), registered in
+            each worker before its tree loads.
     """
 
     task: str = "tube-routine"
@@ -43,6 +45,7 @@ class CampaignSpec:
     controller: str = "model"
     scene_file: str | None = None
     max_time_s: float = 600.0
+    leaf_modules: tuple[str, ...] = ()
 
     def reproduce(self, seed: int) -> str:
         """The command that reruns the world of ``seed`` on its own, with its run folder."""
@@ -55,6 +58,8 @@ class CampaignSpec:
             words += ["--scene", self.scene_file]
         if self.max_time_s != 600.0:
             words += ["--max-time", f"{self.max_time_s:g}"]
+        for module in self.leaf_modules:
+            words += ["--leaves", module]
         return shlex.join(words)
 
 
@@ -77,7 +82,10 @@ def _run(spec: CampaignSpec, seed: int, wall0: float) -> Row:
     from cavs_tasks.runtime.runner import RunSettings
     from cavs_tasks.runtime.session import sim_runner
     from cavs_tasks.task.scene import load_scene
+    from cavs_tasks.trees.user_leaves import register_leaves_from
 
+    for module in spec.leaf_modules:
+        register_leaves_from(module)
     band = load_band(spec.band_file)
     draw = band.draw(seed)
     scene = load_scene(spec.scene_file)

@@ -13,6 +13,8 @@
   composed only from the library) and of users' folders, each declaring its
   goal (:func:`read_task`).
 - :func:`show_tree`: the body of ``cavs-tasks tree show TASK``.
+- :func:`register_leaf` / :func:`register_leaves_from`: a user's own leaves
+  as BT XML nodes (:mod:`.user_leaves`; also ``--leaves`` and plugins).
 - :func:`preflight`: refuses a tree that would leave the arm's or the
   fingers' limits, before it moves.
 
@@ -40,6 +42,7 @@ if TYPE_CHECKING:
         task_file,
         task_spec,
     )
+    from cavs_tasks.trees.user_leaves import register_leaf, register_leaves_from
 
 _MODULE_OF = {
     "LEAF_TAGS": "loader",
@@ -59,6 +62,8 @@ _MODULE_OF = {
     "read_task": "tasks",
     "task_file": "tasks",
     "task_spec": "tasks",
+    "register_leaf": "user_leaves",
+    "register_leaves_from": "user_leaves",
 }
 
 __all__ = [
@@ -75,6 +80,8 @@ __all__ = [
     "port_summary",
     "preflight",
     "read_task",
+    "register_leaf",
+    "register_leaves_from",
     "show_tree",
     "task_file",
     "task_spec",

@@ -26,6 +26,7 @@ from py_trees.ports import PortInformation
 
 from cavs_tasks.behaviours import LEAVES, Guarded
 from cavs_tasks.trees.standard import STANDARD_NODES
+from cavs_tasks.trees.user_leaves import user_leaves
 
 __all__ = ["cpp_type", "node_models", "tree_nodes_model"]
 
@@ -83,11 +84,11 @@ def _default(info: PortInformation) -> str:
     return str(value)
 
 
-def _model(node: type, parent: ET.Element) -> None:
+def _model(tag: str, node: type, parent: ET.Element) -> None:
     kind = "Control" if node is Guarded else getattr(node, "MODEL_KIND", "Action")
-    elem = ET.SubElement(parent, kind, {"ID": node.__name__})
+    elem = ET.SubElement(parent, kind, {"ID": tag})
     docs = _arg_docs(node)
-    for tag, table in (
+    for port_tag, table in (
         ("input_port", node.INPUT_PORTS),  # type: ignore[attr-defined]
         ("output_port", node.OUTPUT_PORTS),  # type: ignore[attr-defined]
     ):
@@ -95,17 +96,24 @@ def _model(node: type, parent: ET.Element) -> None:
             attrs = {"name": port, "type": cpp_type(node, port, info.data_type)}
             if info.has_default:
                 attrs["default"] = _default(info)
-            ET.SubElement(elem, tag, attrs).text = _plain(info.description or docs.get(port, ""))
+            text = _plain(info.description or docs.get(port, ""))
+            ET.SubElement(elem, port_tag, attrs).text = text
     fields = ET.SubElement(elem, "MetadataFields")
     ET.SubElement(fields, "Metadata", {"description": _plain(_summary(node))})
 
 
-def node_models(*, builtin: bool = False) -> list[type]:
-    """The node classes of the palette: the library's leaves and Guarded (and BT.CPP's own)."""
-    nodes: list[type] = [*LEAVES, Guarded]
+def node_models(*, builtin: bool = False) -> dict[str, type]:
+    """The palette's nodes by tag, sorted.
+
+    The library's leaves, Guarded, the users' registered leaves
+    (:mod:`cavs_tasks.trees.user_leaves`) and, with ``builtin``, BT.CPP's own.
+    """
+    library: list[type] = [*LEAVES, Guarded]
+    nodes: dict[str, type] = {cls.__name__: cls for cls in library}
+    nodes.update(user_leaves())
     if builtin:
-        nodes += list(STANDARD_NODES.values())
-    return sorted(nodes, key=lambda cls: cls.__name__)
+        nodes.update(STANDARD_NODES)
+    return dict(sorted(nodes.items()))
 
 
 def tree_nodes_model(*, builtin: bool = False) -> str:
@@ -117,8 +125,8 @@ def tree_nodes_model(*, builtin: bool = False) -> str:
     """
     root = ET.Element("root", {"BTCPP_format": "4"})
     models = ET.SubElement(root, "TreeNodesModel")
-    for node in node_models(builtin=builtin):
-        _model(node, models)
+    for tag, node in node_models(builtin=builtin).items():
+        _model(tag, node, models)
     ET.indent(root, space="  ")
     body = ET.tostring(root, encoding="unicode")
     return f'<?xml version="1.0" encoding="UTF-8"?>\n{body}\n'

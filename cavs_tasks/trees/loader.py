@@ -63,6 +63,7 @@ from cavs_tasks.task.plan import Planner
 from cavs_tasks.trees.compat import PY_TREES_ATTRIBUTES, PY_TREES_TAGS, SCRIPT_ATTRIBUTES
 from cavs_tasks.trees.names import qualify_names
 from cavs_tasks.trees.standard import STANDARD_NODES, IfThenElse, Parallel, WhileDoElse, threshold
+from cavs_tasks.trees.user_leaves import user_leaves
 from cavs_tasks.trees.xml_source import XmlSource, read_xml
 
 __all__ = ["LEAF_TAGS", "NODE_TAGS", "load_tree", "scene_problem"]
@@ -156,8 +157,15 @@ def _type_name(kind: Any) -> str:
 class _Validator:
     """Walks the trees reachable from the main one in document order, raising the first fault."""
 
-    def __init__(self, src: XmlSource, planner: Planner | None, inputs: Mapping[str, Any]) -> None:
+    def __init__(
+        self,
+        src: XmlSource,
+        planner: Planner | None,
+        inputs: Mapping[str, Any],
+        tags: Mapping[str, type[TypedPorts]],
+    ) -> None:
         self.src = src
+        self.tags = tags
         self.planner = planner
         self.trees: dict[str, ET.Element] = {}
         self.models: dict[str, dict[str, str | None]] = {}
@@ -277,8 +285,8 @@ class _Validator:
         src, tag = self.src, elem.tag
         self._special(elem)
         kids = list(elem)
-        if tag in NODE_TAGS:
-            cls = NODE_TAGS[tag]
+        if tag in self.tags:
+            cls = self.tags[tag]
             self._children(elem, cls, kids)
             self._ports(elem, cls, resolve, len(kids))
         elif tag == "Guarded":
@@ -291,7 +299,7 @@ class _Validator:
         elif tag in PY_TREES_TAGS:
             raise src.error(elem, tag, PY_TREES_TAGS[tag], tag)
         else:
-            known = sorted({*NODE_TAGS, "Guarded", "SubTree"})
+            known = sorted({*self.tags, "Guarded", "SubTree"})
             raise src.error(elem, "node", f"a known node ({', '.join(known)})", tag)
         for kid in kids:
             self._node(kid, resolve, chain, ns)
@@ -530,11 +538,11 @@ def _for_py_trees(src: XmlSource, validator: _Validator) -> None:
             del elem.attrib[attr]
 
 
-def _to_manual(src: XmlSource) -> None:
+def _to_manual(src: XmlSource, motions: Mapping[str, type[Motion]]) -> None:
     """Replace every motion by an OperatorStep asking for it (the paper's manual arm)."""
     for parent in src.root.iter():
         for i, child in enumerate(list(parent)):
-            cls = _MOTIONS.get(child.tag)
+            cls = motions.get(child.tag)
             if cls is None:
                 continue
             values = {
@@ -559,6 +567,10 @@ def load_tree(
 ) -> Behaviour:
     """Load, check and build a BT XML tree.
 
+    Its nodes are the library's leaves, BT.CPP's standard nodes, and the
+    users' leaves registered by :mod:`cavs_tasks.trees.user_leaves`
+    (``register_leaf``, ``--leaves MODULE``, or an installed plugin).
+
     Args:
         source: A file path, or XML text (a string starting with "<").
         planner: When given, pose names and grip points are checked against
@@ -579,19 +591,22 @@ def load_tree(
             equivalent), a missing or invalid port value, a ``{key}`` read
             before it is written or of another type, a remapping to an unknown
             port, an unknown scene name, or a tree py_trees cannot build.
+        ConfigError: If an installed leaf plugin cannot be loaded.
     """
     src = read_xml(source)
     _normalise(src)
-    validator = _Validator(src, planner, inputs or {})
+    users = user_leaves()
+    validator = _Validator(src, planner, inputs or {}, {**NODE_TAGS, **users})
     main = validator.run()
     _for_py_trees(src, validator)
     if manual:
-        _to_manual(src)
+        user_motions = {t: c for t, c in users.items() if issubclass(c, Motion)}
+        _to_manual(src, {**_MOTIONS, **user_motions})
     bt_index = build_bt_index(src.root)
     try:
         remapping = build_subtree_remapping(bt_index[main], bt_index, {}, "/", NOOP_LOGGER)
         root = build_tree_from_xml(
-            bt_index[main], remapping, dict(_REGISTRY), bt_index, logger=NOOP_LOGGER
+            bt_index[main], remapping, {**_REGISTRY, **users}, bt_index, logger=NOOP_LOGGER
         )
     except Exception as exc:
         raise src.error(

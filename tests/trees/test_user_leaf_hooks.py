@@ -16,7 +16,14 @@ from py_trees.composites import Sequence
 from py_trees.ports import PortInformation
 
 from cavs_tasks.behaviours import MoveTo
-from cavs_tasks.behaviours.base import CavsBehaviour, Limits, PortCheck, number_check, ports
+from cavs_tasks.behaviours.base import (
+    CavsBehaviour,
+    Limits,
+    PortCheck,
+    inputs,
+    number_check,
+    ports,
+)
 from cavs_tasks.drivers.base import FINGERS, FingerLimits, Robot
 from cavs_tasks.errors import ConfigError, SafetyLimitError
 from cavs_tasks.task.plan import Planner
@@ -27,15 +34,17 @@ from cavs_tasks.trees import check_scene_names, preflight
 class SqueezeAt(CavsBehaviour):
     """Close both fingers to ``position`` (m) while at the scene pose ``at``."""
 
-    INPUT_PORTS = ports(
-        position=PortInformation(float, required=False, default_value=0.003),
-        at=PortInformation(str, required=False, default_value="home"),
+    PORTS = inputs(
+        position=(
+            PortInformation(float, required=False, default_value=0.003),
+            number_check(-1.0, 1.0, unit="m"),
+        ),
+        at=(
+            PortInformation(str, required=False, default_value="home"),
+            PortCheck("a pose name", str),
+        ),
     )
     OUTPUT_PORTS = ports()
-    CHECKS: ClassVar[Mapping[str, PortCheck]] = {
-        "position": number_check(-1.0, 1.0, unit="m"),
-        "at": PortCheck("a pose name", str),
-    }
     SCENE_REFS: ClassVar[Mapping[str, str]] = {"at": "pose"}
 
     def bind(self, kwargs: Mapping[str, Any]) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from collections.abc import Sequence as Sequence_
 from typing import ClassVar
 
@@ -11,7 +10,7 @@ from py_trees.behaviour import Behaviour
 from py_trees.common import ParallelPolicy, Status
 from py_trees.ports import PortInformation
 
-from cavs_tasks.behaviours.base import PortCheck, count_check, ports
+from cavs_tasks.behaviours.base import count_check, inputs, ports
 from cavs_tasks.trees.standard.node import (
     FAILURE,
     INT_MAX,
@@ -45,7 +44,7 @@ class _SequenceBase(BtNode, composites.Sequence, register=False):
     """Sequence-like controls; subclass of py_trees' Sequence so tools draw them as one."""
 
     MODEL_KIND = "Control"
-    INPUT_PORTS = ports()
+    PORTS = inputs()
     OUTPUT_PORTS = ports()
     MEMORY: ClassVar[bool] = True
 
@@ -166,7 +165,7 @@ class _FallbackBase(BtNode, composites.Selector, register=False):
     """Fallback-like controls; subclass of py_trees' Selector so tools draw them as one."""
 
     MODEL_KIND = "Control"
-    INPUT_PORTS = ports()
+    PORTS = inputs()
     OUTPUT_PORTS = ports()
     MEMORY: ClassVar[bool] = True
 
@@ -284,25 +283,27 @@ class Parallel(BtNode, composites.Parallel, register=False):
     """
 
     MODEL_KIND = "Control"
-    INPUT_PORTS = ports(
-        success_count=PortInformation(
-            int,
-            required=False,
-            default_value=-1,
-            description="number of children that need to succeed to trigger a SUCCESS",
+    PORTS = inputs(
+        success_count=(
+            PortInformation(
+                int,
+                required=False,
+                default_value=-1,
+                description="number of children that need to succeed to trigger a SUCCESS",
+            ),
+            count_check(INT_MIN, INT_MAX),
         ),
-        failure_count=PortInformation(
-            int,
-            required=False,
-            default_value=1,
-            description="number of children that need to fail to trigger a FAILURE",
+        failure_count=(
+            PortInformation(
+                int,
+                required=False,
+                default_value=1,
+                description="number of children that need to fail to trigger a FAILURE",
+            ),
+            count_check(INT_MIN, INT_MAX),
         ),
     )
     OUTPUT_PORTS = ports()
-    CHECKS: ClassVar[Mapping[str, PortCheck]] = {
-        "success_count": count_check(INT_MIN, INT_MAX),
-        "failure_count": count_check(INT_MIN, INT_MAX),
-    }
 
     def __init__(
         self,
@@ -367,7 +368,7 @@ class _Branching(BtNode, composites.Composite, register=False):
     """A condition (the first child) choosing between a second and an optional third child."""
 
     MODEL_KIND = "Control"
-    INPUT_PORTS = ports()
+    PORTS = inputs()
     OUTPUT_PORTS = ports()
 
     def __init__(

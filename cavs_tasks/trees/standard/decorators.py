@@ -11,7 +11,7 @@ from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 
-from cavs_tasks.behaviours.base import PortCheck, bool_check, count_check, ports, require
+from cavs_tasks.behaviours.base import bool_check, count_check, inputs, ports, require
 from cavs_tasks.drivers.base import Clock, Robot
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.trees.standard.node import (
@@ -48,7 +48,7 @@ class _Decorator(BtNode, decorators.Decorator, register=False):
     """Base of the decorators: one child, ``self.decorated``."""
 
     MODEL_KIND = "Decorator"
-    INPUT_PORTS = ports()
+    PORTS = inputs()
     OUTPUT_PORTS = ports()
 
     def __init__(
@@ -128,14 +128,16 @@ class Repeat(_Decorator, register=False):
         behaviour_class_name: XML tag (set by the parser).
     """
 
-    INPUT_PORTS = ports(
-        num_cycles=PortInformation(
-            int,
-            description="Repeat a successful child up to N times. Use -1 to create an "
-            "infinite loop.",
+    PORTS = inputs(
+        num_cycles=(
+            PortInformation(
+                int,
+                description="Repeat a successful child up to N times. Use -1 to create an "
+                "infinite loop.",
+            ),
+            count_check(-1, INT_MAX),
         ),
     )
-    CHECKS: ClassVar[Mapping[str, PortCheck]] = {"num_cycles": count_check(-1, INT_MAX)}
 
     def __init__(
         self,
@@ -184,14 +186,16 @@ class RetryUntilSuccessful(_Decorator, register=False):
         behaviour_class_name: XML tag (set by the parser).
     """
 
-    INPUT_PORTS = ports(
-        num_attempts=PortInformation(
-            int,
-            description="Execute again a failing child up to N times. Use -1 to create "
-            "an infinite loop.",
+    PORTS = inputs(
+        num_attempts=(
+            PortInformation(
+                int,
+                description="Execute again a failing child up to N times. Use -1 to create "
+                "an infinite loop.",
+            ),
+            count_check(-1, INT_MAX),
         ),
     )
-    CHECKS: ClassVar[Mapping[str, PortCheck]] = {"num_attempts": count_check(-1, INT_MAX)}
 
     def __init__(
         self,
@@ -241,16 +245,18 @@ class RunOnce(_Decorator, register=False):
         behaviour_class_name: XML tag (set by the parser).
     """
 
-    INPUT_PORTS = ports(
-        then_skip=PortInformation(
-            bool,
-            required=False,
-            default_value=True,
-            description="If true, skip after the first execution, otherwise return the same "
-            "NodeStatus returned once by the child.",
+    PORTS = inputs(
+        then_skip=(
+            PortInformation(
+                bool,
+                required=False,
+                default_value=True,
+                description="If true, skip after the first execution, otherwise return the "
+                "same NodeStatus returned once by the child.",
+            ),
+            bool_check(),
         ),
     )
-    CHECKS: ClassVar[Mapping[str, PortCheck]] = {"then_skip": bool_check()}
 
     def __init__(
         self,
@@ -318,10 +324,12 @@ class Delay(_Timed, register=False):
         behaviour_class_name: XML tag (set by the parser).
     """
 
-    INPUT_PORTS = ports(
-        delay_msec=PortInformation(int, description="Tick the child after a few milliseconds"),
+    PORTS = inputs(
+        delay_msec=(
+            PortInformation(int, description="Tick the child after a few milliseconds"),
+            count_check(0, UINT_MAX),
+        ),
     )
-    CHECKS: ClassVar[Mapping[str, PortCheck]] = {"delay_msec": count_check(0, UINT_MAX)}
     CPP_TYPES: ClassVar[Mapping[str, str]] = {"delay_msec": "unsigned int"}
 
     def step(self) -> Ticking:
@@ -354,13 +362,16 @@ class Timeout(_Timed, register=False):
         behaviour_class_name: XML tag (set by the parser).
     """
 
-    INPUT_PORTS = ports(
-        msec=PortInformation(
-            int,
-            description="After a certain amount of time, halt() the child if it is still running.",
+    PORTS = inputs(
+        msec=(
+            PortInformation(
+                int,
+                description="After a certain amount of time, halt() the child if it is still "
+                "running.",
+            ),
+            count_check(0, UINT_MAX),
         ),
     )
-    CHECKS: ClassVar[Mapping[str, PortCheck]] = {"msec": count_check(0, UINT_MAX)}
     CPP_TYPES: ClassVar[Mapping[str, str]] = {"msec": "unsigned int"}
 
     def step(self) -> Ticking:
@@ -401,7 +412,7 @@ DECORATORS: tuple[type[BtNode], ...] = (
 class _Always(BtNode, Behaviour, register=False):
     """A leaf that returns one status."""
 
-    INPUT_PORTS = ports()
+    PORTS = inputs()
     OUTPUT_PORTS = ports()
     RESULT: ClassVar[BtStatus]
 
