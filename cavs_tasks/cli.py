@@ -262,12 +262,6 @@ def _draw(band_arg: str, seed: int, scene_file: str | None) -> tuple[Any, dict[s
     }
 
 
-def _positive_int(option: str, value: int) -> int:
-    if value < 1:
-        raise CavsError(option, "an integer >= 1", value)
-    return value
-
-
 def _cmd_campaign(args: argparse.Namespace) -> int:
     import os
     from contextlib import nullcontext
@@ -288,9 +282,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         raise CavsError(
             "campaign", "a TASK name or --tree FILE (exactly one)", None, show_got=False
         )
-    runs = _positive_int("--runs", args.runs)
-    if args.first_seed < 0:
-        raise CavsError("--first-seed", "an integer >= 0", args.first_seed)
+    runs: int = args.runs
     band_file = _band_file(args.band)
     band = load_band(band_file)
     spec = CampaignSpec(
@@ -324,7 +316,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         else:
             factory = process_pool
             cores = os.cpu_count() or 1
-            workers = _positive_int("--workers", cores if args.workers is None else args.workers)
+            workers = cores if args.workers is None else args.workers
         progress = None if args.json or args.quiet else Progress(runs)
         result = run_campaign(spec, seeds, workers, factory, on_row=progress)
     summary = write_campaign(out, result, spec, band, runs)
@@ -355,7 +347,7 @@ def _cmd_band(args: argparse.Namespace) -> int:
     from cavs_tasks.campaign.stats import binned_share
 
     band = load_band(_band_file(args.band))
-    draws = _positive_int("--draws", args.draws)
+    draws: int = args.draws
     table = feasibility_table(band, range(draws))
     drawn = [band.draw(s).values for s in range(draws)]
     flags = [not m.feasible for m in table.values()]
@@ -548,14 +540,16 @@ def _parser() -> argparse.ArgumentParser:
     camp = sub.add_parser("campaign", help="run N seeded draws of a world band in parallel")
     camp.add_argument("task", nargs="?", help="a named task (see `cavs-tasks tree list`)")
     camp.add_argument("--tree", help="a BT XML file to run instead of a named task")
-    camp.add_argument("--runs", type=int, required=True, help="how many draws (seeds)")
-    camp.add_argument("--first-seed", type=int, default=0, help="the first seed (default 0)")
+    camp.add_argument("--runs", type=integer(1), required=True, help="how many draws (seeds)")
+    camp.add_argument("--first-seed", type=integer(0), default=0, help="the first seed (default 0)")
     camp.add_argument("--band", default="default", help="a world band YAML file (default: shipped)")
-    camp.add_argument("--workers", type=int, help="worker processes (default: every core)")
+    camp.add_argument("--workers", type=integer(1), help="worker processes (default: every core)")
     camp.add_argument("--scheduler", help="a Dask scheduler address instead of local workers")
     camp.add_argument("--controller", choices=("model", "eq12"), default="model")
     camp.add_argument("--scene", help="a scene YAML file (default: the packaged Fig. 10 plate)")
-    camp.add_argument("--max-time", type=float, default=600.0, help="time limit of a run, s")
+    camp.add_argument(
+        "--max-time", type=number("s", above=0.0), default=600.0, help="time limit of a run, s"
+    )
     camp.add_argument("--leaves", **leaves)  # type: ignore[arg-type]
     camp.add_argument("--out", help="campaign folder (default runs/<time>-campaign-<task>)")
     camp.add_argument("--json", action="store_true", help="print the summary JSON, no progress")
@@ -564,7 +558,9 @@ def _parser() -> argparse.ArgumentParser:
 
     band = sub.add_parser("band", help="a world band's quantities and infeasible share")
     band.add_argument("--band", default="default", help="a world band YAML file (default: shipped)")
-    band.add_argument("--draws", type=int, default=2000, help="draws to judge (default 2000)")
+    band.add_argument(
+        "--draws", type=integer(1), default=2000, help="draws to judge (default 2000)"
+    )
     band.add_argument("--json", action="store_true", help="print one JSON report")
     band.set_defaults(func=_cmd_band)
 

@@ -132,12 +132,18 @@ def test_an_unreachable_scheduler_is_a_usage_error(capsys: pytest.CaptureFixture
         (["campaign", "tube-routine", "--runs", "2", "--band", "/nonexistent.yaml"], "band"),
         (["run", "tube-routine", "--band", "default", "--backend", "ros2"], "--band"),
         (["band", "--draws", "0"], "--draws"),
+        (["campaign", "tube-routine", "--runs", "2", "--first-seed", "-1"], "--first-seed"),
+        (["campaign", "tube-routine", "--runs", "2", "--max-time", "nan"], "--max-time"),
+        (["campaign", "tube-routine", "--runs", "two"], "--runs"),
     ],
 )
 def test_campaign_usage_errors_exit_2_naming_the_field(
     argv: list[str], field: str, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    code = main([*argv, "--out", str(tmp_path)] if argv[0] == "campaign" else argv)
+    try:  # a bad number ends at the parser (SystemExit 2), the others in the command
+        code = main([*argv, "--out", str(tmp_path)] if argv[0] == "campaign" else argv)
+    except SystemExit as exc:
+        code = exc.code  # type: ignore[assignment]
     assert code == 2
     assert field in capsys.readouterr().err
 
