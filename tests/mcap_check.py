@@ -30,10 +30,13 @@ COMMON_TOPICS = {
     "/cavs_tasks/referee/events": "std_msgs/String",
 }
 TOP_VIEW = {"/cavs_tasks/top_view/compressed": "sensor_msgs/CompressedImage"}
+WRENCH = {"/force_torque_sensor_broadcaster/wrench": "geometry_msgs/WrenchStamped"}
 
 
-def expected_topics(images: str = "jpeg", video: bool = False) -> dict[str, str]:
-    """Topic -> schema name every run's MCAP must hold."""
+def expected_topics(
+    images: str = "jpeg", video: bool = False, wrench: bool = True
+) -> dict[str, str]:
+    """Topic -> schema name every run's MCAP must hold (the wrench if the robot has one)."""
     image = (
         {"/fingertip/{f}/image_raw/compressed": "sensor_msgs/CompressedImage"}
         if images == "jpeg"
@@ -44,6 +47,8 @@ def expected_topics(images: str = "jpeg", video: bool = False) -> dict[str, str]
         out |= {k.format(f=f): v for k, v in (FINGER_TOPICS | image).items()}
     if video:
         out |= TOP_VIEW
+    if wrench:
+        out |= WRENCH
     return out
 
 

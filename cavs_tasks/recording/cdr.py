@@ -31,6 +31,7 @@ __all__ = [
     "marker_array",
     "pose_stamped",
     "string",
+    "wrench_stamped",
 ]
 
 #: Encapsulation header: CDR, little endian, no options.
@@ -149,6 +150,20 @@ def pose_stamped(
     b.header(stamp_ns, frame_id)
     b.pack(_F64X3, 8, *position)
     b.pack(_F64X4, 8, *orientation)
+    return b.bytes()
+
+
+def wrench_stamped(
+    stamp_ns: int,
+    frame_id: str,
+    force: Sequence[float],
+    torque: Sequence[float],
+) -> bytes:
+    """``geometry_msgs/WrenchStamped``: force (N) and torque (N m)."""
+    b = _Buffer()
+    b.header(stamp_ns, frame_id)
+    b.pack(_F64X3, 8, *force)
+    b.pack(_F64X3, 8, *torque)
     return b.bytes()
 
 

@@ -86,6 +86,27 @@ MSGDEFS: dict[str, str] = {
         "float64 z 0\n"
         "float64 w 1\n"
     ),
+    "geometry_msgs/WrenchStamped": (
+        "std_msgs/Header header\n"
+        "Wrench wrench\n"
+        "================================================================================\n"
+        "MSG: std_msgs/Header\n"
+        "builtin_interfaces/Time stamp\n"
+        "string frame_id\n"
+        "================================================================================\n"
+        "MSG: builtin_interfaces/Time\n"
+        "int32 sec\n"
+        "uint32 nanosec\n"
+        "================================================================================\n"
+        "MSG: geometry_msgs/Wrench\n"
+        "Vector3 force\n"
+        "Vector3 torque\n"
+        "================================================================================\n"
+        "MSG: geometry_msgs/Vector3\n"
+        "float64 x\n"
+        "float64 y\n"
+        "float64 z\n"
+    ),
     "visualization_msgs/MarkerArray": (
         "Marker[] markers\n"
         "================================================================================\n"

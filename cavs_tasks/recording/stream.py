@@ -3,10 +3,12 @@
 The runner's recorder calls :meth:`RunRecording.on_step` after every step of
 the friction loop and :meth:`RunRecording.on_tick` after every tree tick;
 the recording takes what the robot interface shows (the newest frame of each
-camera, the finger states, finger positions, TCP pose) and so records a
+camera, the finger states, finger positions, TCP pose, the wrist wrench when
+the robot has one) and so records a
 robot run and a simulated run alike. Each topic is written at its source's
 rate: a frame when a camera captured one, r_img when the loop measured a new
-frame, the tree's state (JSON) once a tick, the scene at the top view's
+frame, the wrench when the sensor gave a new reading (at most once a loop
+step), the tree's state (JSON) once a tick, the scene at the top view's
 rate; modes, targets and the tree's diagnostic form when they change; the
 referee's events at their times.
 
@@ -62,6 +64,7 @@ TOPICS: dict[str, str] = {
     "target_mode": "/fingertip/{finger}/target_mode",
     "finger_states": "/gripper/joint_states",
     "tcp_pose": "/tcp_pose_broadcaster/pose",
+    "wrench": "/force_torque_sensor_broadcaster/wrench",
     "tree_state": "/cavs_tasks/tree_state",
     "tree_status": "/cavs_tasks/tree_status",
     "scene_static": "/cavs_tasks/scene/static",
@@ -89,6 +92,7 @@ _SCHEMAS = {
     "target_mode": "std_msgs/String",
     "finger_states": "sensor_msgs/JointState",
     "tcp_pose": "geometry_msgs/PoseStamped",
+    "wrench": "geometry_msgs/WrenchStamped",
     "tree_state": "std_msgs/String",
     "tree_status": "diagnostic_msgs/DiagnosticArray",
     "scene_static": "visualization_msgs/MarkerArray",
@@ -184,6 +188,7 @@ class RunRecording:
         self._image_key = "image_jpeg" if options.images == "jpeg" else "image_raw"
         self._seq = dict.fromkeys(FINGERS, -1)
         self._stamp = dict.fromkeys(FINGERS, float("nan"))
+        self._wrench_stamp = float("nan")
         self._modes: dict[tuple[Finger, str], str] = {}
         self._step = ""
         self._last_nodes: list[tuple[str, str, str, str]] = []
@@ -257,6 +262,20 @@ class RunRecording:
                 frame_id,
                 pose.position,
                 pose.orientation,
+            )
+        wrench = robot.wrench.latest() if writing and robot.wrench is not None else None
+        if wrench is not None and wrench.stamp != self._wrench_stamp:
+            self._wrench_stamp = wrench.stamp
+            self._put(
+                self._encoded,
+                "wrench",
+                None,
+                wrench.stamp,
+                cdr.wrench_stamped,
+                round(wrench.stamp * 1e9),
+                self.frame_id,
+                wrench.force,
+                wrench.torque,
             )
         if now + 1e-9 >= self._next_view:
             self._next_view = max(now, self._next_view + self._view_period)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -67,6 +68,10 @@ def test_every_topic_is_present_and_every_message_decodes(
     assert {m.ns for m in scene.markers} == {"fingertips", "tube", "hooks"}
     static = messages["/cavs_tasks/scene/static"][0][1]
     assert {m.ns for m in static.markers} == {"plate", "cylinder", "pins"}
+    wrenches = messages["/force_torque_sensor_broadcaster/wrench"]
+    assert _rate_hz(wrenches) == pytest.approx(30.0, rel=0.02)  # once a loop step
+    pulls = [math.hypot(m.wrench.force.x, m.wrench.force.y) for _, m in wrenches]
+    assert max(pulls) > 0.5 and all(math.isfinite(p) for p in pulls)  # the tube's tension
     poses = messages["/tcp_pose_broadcaster/pose"]
     assert poses[0][1].header.frame_id == "base"
     assert json.loads(metadata["cavs_tasks.summary"]["json"])["outcome"] == "success"

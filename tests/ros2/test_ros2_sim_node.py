@@ -116,7 +116,7 @@ def test_the_tube_routine_succeeds_end_to_end_over_ros2(tmp_path: Path) -> None:
     # The same recording as on the simulator, of what the robot published.
     runner.recorder.write(run_dir, result.summary())
     schemas, messages, metadata = read_all(run_dir / "run.mcap")
-    expected = expected_topics("jpeg")
+    expected = expected_topics("jpeg", wrench=False)  # no wrench over ROS 2 yet
     assert {t: schemas.get(t) for t in expected} == expected
     assert all(messages.get(t) for t in expected), sorted(set(expected) - set(messages))
     assert len(messages["/fingertip/left/image_raw/compressed"]) > 0.5 * 30.0 * result.sim_time_s
