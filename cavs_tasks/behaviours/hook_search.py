@@ -60,6 +60,14 @@ tree tick). Six readings of the simulated sensor's 0.1 N noise: 0.041 N sd
 per axis, 0.058 N for the change of two means, so the default 0.3 N fall is
 over five of those (a false seat about once in 10^7 steps)."""
 
+SETTLE_TOL_M = 0.00005
+"""The tool stands on a tug step's goal within this, m: a fifth of a step, above
+a UR's 0.03 mm repeatability."""
+
+SETTLE_TIMEOUT_S = 0.5
+"""Longest wait for the tool to settle on a goal after its motion ended, s; then
+the leaf goes on (a controller that stops a little off is not a fault)."""
+
 SLIP_NOISE_M = 0.0005
 """A slip estimate below this is taken as the wrist's noise, m: 0.058 N (the
 sd of a change of two 6-reading means) over the 133 N/m of a 150 mm piece of
@@ -218,6 +226,8 @@ class HookWithSearch(CavsBehaviour):
         self._over_down: Pose | None = None
         self._u = (1.0, 0.0)
         self._filter = PullFilter(TUG_WINDOW)
+        self._goal: Pose | None = None
+        self._ended_at = math.nan
         self._ref = (0.0, 0.0)
         self._last = (0.0, 0.0)
         self._tugged = 0.0
@@ -269,6 +279,7 @@ class HookWithSearch(CavsBehaviour):
     def _send(self, waypoints: list[Pose], speed: float) -> None:
         assert self._robot is not None
         self._robot.arm.move_along(waypoints, speed)
+        self._goal = waypoints[-1]
         self._moving = True
         self._phase = "lower"
 
@@ -276,6 +287,8 @@ class HookWithSearch(CavsBehaviour):
         assert self._robot is not None
         status = self._robot.arm.status()
         if status.state is MotionState.RUNNING:
+            return False
+        if status.state is MotionState.SUCCEEDED and not self._settled():
             return False
         self._moving = False
         if status.state is not MotionState.SUCCEEDED:
@@ -402,26 +415,52 @@ class HookWithSearch(CavsBehaviour):
             return 0.0
         return -(dx * rx + dy * ry) / norm
 
+    def _settled(self) -> bool:
+        """Whether the measured TCP stands on the motion's goal (or has had time to).
+
+        A controller reports a motion done within its tolerance (a UR's joint
+        tolerance is about 1.6 mm at the tool, six tug steps): the wrist is read,
+        and the next step planned, only once the tool is within
+        :data:`SETTLE_TOL_M` of the goal, or :data:`SETTLE_TIMEOUT_S` after the
+        motion ended.
+        """
+        assert self._robot is not None and self._goal is not None
+        now = self._robot.clock.now()
+        if math.isnan(self._ended_at):
+            self._ended_at = now
+        gap = math.dist(self._robot.arm.pose().position, self._goal.position)
+        if gap <= SETTLE_TOL_M or now - self._ended_at >= SETTLE_TIMEOUT_S:
+            self._ended_at = math.nan
+            return True
+        return False
+
     def _relieve(self) -> Status:
         """Undo the last tug step, so the seated tail is left slack, not stretched."""
-        assert self._robot is not None
-        pose = self._robot.arm.pose()
+        assert self._robot is not None and self._goal is not None
+        pose = self._goal
         x, y, z = pose.position
         step = min(TUG_STEP_M, self._tugged)
         target = Pose((x + step * self._u[0], y + step * self._u[1], z), pose.orientation)
         self._robot.arm.move_to(target, self._values["tug_speed"])
+        self._goal = target
         self._moving = True
         self._phase = "relieve"
         return Status.RUNNING
 
     def _step_back(self) -> Status:
-        """One tug step back along the tube, away from the pin."""
-        assert self._robot is not None
+        """One tug step back along the tube, away from the pin, from the last goal.
+
+        From the goal, not the measured pose: a controller's tolerance (or a
+        pose that lags the arm) then never adds up over the steps, nor lifts a
+        seated hook.
+        """
+        assert self._robot is not None and self._goal is not None
         step = min(TUG_STEP_M, self._values["max_tug"] - self._tugged)
-        pose = self._robot.arm.pose()
+        pose = self._goal
         x, y, z = pose.position
         target = Pose((x - step * self._u[0], y - step * self._u[1], z), pose.orientation)
         self._robot.arm.move_to(target, self._values["tug_speed"])
+        self._goal = target
         self._tugged += step
         self._moving = True
         self._phase = "step"

@@ -67,7 +67,7 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, WrenchStamped
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float64MultiArray
@@ -84,6 +84,7 @@ from cavs_tasks.drivers.ros2.conversions import (
     pose_stamped_from_msg,
     pose_stamped_to_msg,
     time_to_msg,
+    wrench_to_msg,
 )
 from cavs_tasks.drivers.ros2.node import RosSession
 from cavs_tasks.drivers.ros2.qos import qos_profile
@@ -216,6 +217,11 @@ class SimNode:
         self._joint_pub = node.create_publisher(JointState, topics.joint_states, states)
         self._tcp_pub = node.create_publisher(PoseStamped, topics.tcp_pose, states)
         self._finger_pub = node.create_publisher(JointState, topics.finger_states, states)
+        self._wrench_pub = (
+            node.create_publisher(WrenchStamped, topics.wrench, states)
+            if cfg.wrench.enabled
+            else None
+        )
         self._clock_pub = (
             node.create_publisher(ClockMsg, cfg.clock.topic, qos_profile("reliable"))
             if self._sim_time
@@ -379,6 +385,10 @@ class SimNode:
         self._finger_pub.publish(
             joint_state_to_msg({finger_names[f]: fingers[f] for f in FINGERS}, stamp)
         )
+        reading = self.world.wrench.latest()
+        if self._wrench_pub is not None and reading is not None:
+            at = reading._replace(stamp=self._stamp(reading.stamp))
+            self._wrench_pub.publish(wrench_to_msg(at, self.config.base_frame))
 
     def _arm_joints(self, pose: Pose) -> npt.NDArray[np.float64]:
         """The UR joints of ``pose``: the IK solution nearest the previous one."""

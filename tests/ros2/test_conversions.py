@@ -495,3 +495,16 @@ def test_an_image_sent_over_dds_converts_the_same_typed_and_raw(
     np.testing.assert_array_equal(image_from_cdr(raw[0]).image, image)
     np.testing.assert_array_equal(image_from_msg(typed[1]), image[::-1])
     assert image_from_cdr(raw[1]).stamp == 101.0
+
+
+def test_wrench_round_trip_and_a_non_finite_component_is_refused() -> None:
+    from cavs_tasks.drivers.base import Wrench
+    from cavs_tasks.drivers.ros2.conversions import wrench_from_msg, wrench_to_msg
+
+    reading = Wrench((0.5, -1.25, 2.0), (0.01, 0.02, -0.03), 12.5)
+    msg = wrench_to_msg(reading, "base")
+    assert msg.header.frame_id == "base"
+    assert wrench_from_msg(msg) == reading
+    msg.wrench.torque.z = math.inf
+    with pytest.raises(DriverError, match="wrench"):
+        wrench_from_msg(msg)

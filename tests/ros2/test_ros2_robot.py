@@ -639,3 +639,46 @@ def test_finger_positions_come_with_their_joint_states_stamp(make_backend: Any, 
     stamp, positions = gripper.stamped_positions()
     assert before <= stamp <= time.time()  # the message's stamp, set when it was published
     assert positions == {**FINGER_STATE, Finger.LEFT: 0.009}
+
+
+def test_the_wrist_wrench_is_read_and_a_stale_one_refused(make_backend: Any, peer: Any) -> None:
+    from geometry_msgs.msg import WrenchStamped
+
+    from cavs_tasks.drivers.base import Wrench
+    from cavs_tasks.drivers.ros2.conversions import wrench_to_msg
+
+    backend, config = make_backend({"wrench": {"stale_after_s": 0.3}})
+    wrench = backend.robot.wrench
+    assert wrench is not None and wrench.latest() is None  # before the first reading
+    pub = peer.node.create_publisher(
+        WrenchStamped, config.topics.wrench, qos_profile(config.qos.states, config.qos.depth)
+    )
+    reading = Wrench((1.25, -0.5, 0.0), (0.0, 0.0, 0.01), time.time())
+    assert wait_for(lambda: backend.session.node.count_publishers(config.topics.wrench) > 0, 10.0)
+
+    driver = backend.wrench
+    assert driver is not None
+
+    def sent() -> bool:
+        pub.publish(wrench_to_msg(reading._replace(stamp=time.time()), config.base_frame))
+        return driver.reading.get() is not None
+
+    assert wait_for(sent, 10.0, poll_s=0.05)
+    got = wrench.latest()
+    assert got is not None and got.force == (1.25, -0.5, 0.0) and got.torque == (0.0, 0.0, 0.01)
+    time.sleep(0.4)  # the sensor falls silent: older than its 0.3 s limit
+    with pytest.raises(StaleDataError, match=config.topics.wrench) as info:
+        wrench.latest()
+    assert "s old" in str(info.value)
+    bad = WrenchStamped()
+    bad.wrench.force.x = math.nan
+    before = backend.wrench.bad_messages if backend.wrench is not None else 0
+    pub.publish(bad)
+    assert wait_for(
+        lambda: backend.wrench is not None and backend.wrench.bad_messages > before, 5.0
+    )
+
+
+def test_a_robot_without_a_wrist_sensor_has_no_wrench(make_backend: Any) -> None:
+    backend, _ = make_backend({"wrench": {"enabled": False}})
+    assert backend.robot.wrench is None

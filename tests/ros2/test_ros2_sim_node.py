@@ -116,11 +116,30 @@ def test_the_tube_routine_succeeds_end_to_end_over_ros2(tmp_path: Path) -> None:
     # The same recording as on the simulator, of what the robot published.
     runner.recorder.write(run_dir, result.summary())
     schemas, messages, metadata = read_all(run_dir / "run.mcap")
-    expected = expected_topics("jpeg", wrench=False)  # no wrench over ROS 2 yet
+    expected = expected_topics("jpeg")  # the wrench too: sim-node publishes its sensor
     assert {t: schemas.get(t) for t in expected} == expected
     assert all(messages.get(t) for t in expected), sorted(set(expected) - set(messages))
     assert len(messages["/fingertip/left/image_raw/compressed"]) > 0.5 * 30.0 * result.sim_time_s
     assert "cavs_tasks.summary" in metadata
+
+
+@pytest.mark.timeout(200)
+def test_the_closed_routine_succeeds_over_ros2_with_the_wrist_wrench(tmp_path: Path) -> None:
+    # TareWrist, the pull-limited slides, PullReaction and HookWithSearch read the
+    # WrenchStamped that sim-node publishes for its simulated wrist sensor.
+    cfg = config_file(tmp_path, True)
+    with sim_node(tmp_path, "--sim-time", "--time-scale", "1", "--config", str(cfg)) as sim:
+        runner, backend = ros2_runner(task="tube-routine-closed", config_file=str(cfg))
+        try:
+            assert backend.robot.wrench is not None
+            result = runner.run()
+        finally:
+            backend.close()
+        assert sim.terminate() == 0
+    assert result.outcome == "success", result.reasons
+    assert result.verdict is not None and result.verdict.success
+    kinds = [e.kind for e in result.verdict.events]
+    assert kinds.count("hook_b_on") == 1 and "hook_b_off" not in kinds
 
 
 def _running(root: py_trees.behaviour.Behaviour, name: str) -> bool:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -12,6 +13,7 @@ import yaml
 from cavs_tasks.drivers.base import Finger, MotionState, Pose
 from cavs_tasks.drivers.sim import CameraFault, CameraSettings, SimConfig, SimWorld, TubePhysics
 from cavs_tasks.drivers.sim.contact import CavsContact, TubeWall
+from cavs_tasks.drivers.sim.tube import GripLoad, TubeModel
 from cavs_tasks.errors import ConfigError, SafetyLimitError
 from cavs_tasks.model import DEFAULT_FORCE_CURVE
 from cavs_tasks.task.plan import Planner
@@ -221,3 +223,49 @@ def test_a_bad_fault_or_camera_setting_is_named() -> None:
     with pytest.raises(ConfigError, match=r"camera\.noise_sigma.*\[0, 32\] DN"):
         CameraSettings(noise_sigma=32.5)
     assert CameraSettings(noise_sigma=32.0).noise_sigma == 32.0
+
+
+# -- hook B lifted off its pin: the lift, not a jitter, decides -------------------------
+
+
+def _held_near_hook_b() -> tuple[TubeModel, tuple[float, float]]:
+    """A tube held 20 mm from hook B, the hook seated on pin B (as after a hooking)."""
+    from cavs_tasks.task.route import Circle
+    from cavs_tasks.task.scene import load_scene
+
+    scene = load_scene()
+    circle = Circle(scene.cylinder.center, (scene.cylinder.diameter + scene.tube.diameter) / 2)
+    # Hooks that never pull off, so that the lift alone decides (the tail here is not
+    # laid to pin B, and its tension means nothing).
+    physics = dataclasses.replace(SimConfig().tube, hook_hold_n=1e6)
+    tube = TubeModel(scene, physics, circle)
+    a, b, length = tube.lying_points[0], tube.lying_points[-1], tube.length
+    s_g = length - 0.02
+    xy = (a[0] + (b[0] - a[0]) * s_g / length, a[1] + (b[1] - a[1]) * s_g / length)
+    tube.grasp(0.0, s_g, 0.0, 0.0)
+    return tube, xy
+
+
+@pytest.mark.parametrize(
+    ("vertical_n", "lift_m", "off"),
+    [
+        (5.0, 0.0005, False),  # an SC grip, lifted under 1 mm: the hook stays (jitter)
+        (5.0, 0.0012, True),  # an SC grip lifted past 1 mm lifts the hook off
+        (1.0, 0.0050, False),  # an LC grip slides up the tube: the hook stays
+    ],
+)
+def test_hook_b_comes_off_when_a_firm_grip_lifts_it_past_hook_lift_m(
+    vertical_n: float, lift_m: float, off: bool
+) -> None:
+    tube, xy = _held_near_hook_b()
+    z0 = tube.lying_z
+    load = GripLoad(in_plane_n=5.0, vertical_n=vertical_n)
+    tube.step_held(0.0, xy, z0, load)
+    tube.hook_b_on = True
+    for k in range(1, 11):  # lifted in ten equal steps
+        tube.step_held(0.01 * k, xy, z0 + lift_m * k / 10, load)
+    assert tube.hook_b_on is not off
+    kinds = [e.kind for e in tube.events]
+    assert ("hook_b_off" in kinds) is off
+    if off:
+        assert "lifted 1." in tube.events[-1].text  # came off at the first step past 1 mm

@@ -48,6 +48,7 @@ from cavs_tasks.drivers.ros2.qos import qos_profile
 from cavs_tasks.drivers.ros2.reporting import StatusReporter
 from cavs_tasks.drivers.ros2.services import RunServices, TriggerOperator
 from cavs_tasks.drivers.ros2.sim_protocol import calibration_from_json, verdict_from_json
+from cavs_tasks.drivers.ros2.wrench import Ros2Wrench
 from cavs_tasks.errors import CalibrationError, DriverError, StaleDataError
 from cavs_tasks.perception.calibration import load_calibration
 from cavs_tasks.perception.detector import DetectorConfig
@@ -88,7 +89,11 @@ class Ros2Backend:
             raise
         self._frames_seen = 0
         self._robot = Robot(
-            arm=self.arm, gripper=self.gripper, cameras=self.cameras, clock=self.clock
+            arm=self.arm,
+            gripper=self.gripper,
+            cameras=self.cameras,
+            clock=self.clock,
+            wrench=self.wrench,
         )
 
     def _build(self, config: Ros2Config, workspace: Workspace) -> None:
@@ -120,6 +125,18 @@ class Ros2Backend:
             config.topics.finger_states,
             commands,
             states,
+        )
+        self.wrench = (
+            Ros2Wrench(
+                session,
+                self.clock,
+                config.topics.wrench,
+                states,
+                config.wrench.rate_hz,
+                config.wrench.stale_after_s,
+            )
+            if config.wrench.enabled
+            else None
         )
         self.arm = Ros2Arm(
             session,

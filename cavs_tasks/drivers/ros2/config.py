@@ -176,6 +176,7 @@ class TopicNames:
     friction_mode: str
     diagnostics: str
     tree: str
+    wrench: str
 
     def __post_init__(self) -> None:
         for key in _PER_FINGER:
@@ -260,6 +261,15 @@ class GripperJoints:
 
 
 @dataclass(frozen=True)
+class WrenchSettings:
+    """The wrist force/torque sensor: whether there is one, its rate (Hz) and stale limit (s)."""
+
+    enabled: bool
+    rate_hz: float
+    stale_after_s: float
+
+
+@dataclass(frozen=True)
 class ReportingSettings:
     """Rates of what the backend publishes for other nodes."""
 
@@ -325,6 +335,7 @@ class Ros2Config:
     wake_on_frames: bool
     arm: ArmSettings
     gripper: GripperJoints
+    wrench: WrenchSettings
     reporting: ReportingSettings
     calibration: CalibrationSettings
     sim_node: SimNodeSettings
@@ -443,6 +454,7 @@ def _parse(data: Mapping[str, Any], base_dir: Path) -> Ros2Config:
         raise ConfigError("ros2.qos.depth", "an integer number of samples in [1, 100]", depth)
     cameras = root.sub("cameras")
     reporting = root.sub("reporting")
+    wrench = root.sub("wrench")
     return Ros2Config(
         node_name=root.name("node_name"),
         base_frame=root.text("base_frame"),
@@ -474,6 +486,11 @@ def _parse(data: Mapping[str, Any], base_dir: Path) -> Ros2Config:
         wake_on_frames=cameras.flag("wake_on_frames"),
         arm=_arm(root.sub("arm")),
         gripper=_gripper(root.sub("gripper")),
+        wrench=WrenchSettings(
+            enabled=wrench.flag("enabled"),
+            rate_hz=wrench.number("rate_hz", 0.0, 10000.0),
+            stale_after_s=wrench.number("stale_after_s", 0.0, 10.0),
+        ),
         reporting=ReportingSettings(
             status_rate_hz=reporting.number("status_rate_hz", 0.0, 1000.0),
             diagnostics_period_s=reporting.number("diagnostics_period_s", 0.0, 3600.0),

@@ -33,12 +33,12 @@ import numpy as np
 import numpy.typing as npt
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Pose as PoseMsg
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, Vector3, WrenchStamped
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float64MultiArray, Header
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from cavs_tasks.drivers.base import FINGERS, Finger, Frame, Pose
+from cavs_tasks.drivers.base import FINGERS, Finger, Frame, Pose, Wrench
 from cavs_tasks.errors import DriverError, FrameError, SafetyLimitError
 
 __all__ = [
@@ -65,6 +65,8 @@ __all__ = [
     "pose_to_msg",
     "time_from_msg",
     "time_to_msg",
+    "wrench_from_msg",
+    "wrench_to_msg",
 ]
 
 #: The sensor_msgs/Image encodings read and written here, with their channel count.
@@ -472,6 +474,35 @@ def pose_stamped_from_msg(msg: PoseStamped) -> StampedPose:
     return StampedPose(
         pose_from_msg(msg.pose), time_from_msg(msg.header.stamp), str(msg.header.frame_id)
     )
+
+
+# --- wrench ---------------------------------------------------------------------------
+
+
+def wrench_to_msg(wrench: Wrench, frame_id: str) -> WrenchStamped:
+    """A geometry_msgs/WrenchStamped of a wrist reading (N, N m; ``frame_id`` the base frame).
+
+    Raises:
+        DriverError: If the stamp cannot be a ROS time.
+    """
+    msg = WrenchStamped(header=_header(wrench.stamp, frame_id))
+    msg.wrench.force = Vector3(x=wrench.force[0], y=wrench.force[1], z=wrench.force[2])
+    msg.wrench.torque = Vector3(x=wrench.torque[0], y=wrench.torque[1], z=wrench.torque[2])
+    return msg
+
+
+def wrench_from_msg(msg: WrenchStamped) -> Wrench:
+    """The reading of a geometry_msgs/WrenchStamped: force (N), torque (N m), stamp (s).
+
+    Raises:
+        DriverError: If a component is not finite.
+    """
+    f, t = msg.wrench.force, msg.wrench.torque
+    force = (float(f.x), float(f.y), float(f.z))
+    torque = (float(t.x), float(t.y), float(t.z))
+    if not all(math.isfinite(v) for v in (*force, *torque)):
+        raise DriverError("wrench", "finite force and torque components", (force, torque))
+    return Wrench(force, torque, time_from_msg(msg.header.stamp))
 
 
 # --- joints ---------------------------------------------------------------------------

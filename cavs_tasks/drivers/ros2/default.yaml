@@ -38,6 +38,7 @@ topics:
   friction_mode: /fingertip/{finger}/friction_mode                     # std_msgs/String
   diagnostics: /diagnostics                                            # diagnostic_msgs/DiagnosticArray
   tree: /cavs_tasks/tree                                               # std_msgs/String
+  wrench: /force_torque_sensor_broadcaster/wrench                      # geometry_msgs/WrenchStamped
 
 services:                      # std_srvs/Trigger
   start: /cavs_tasks/start
@@ -82,6 +83,14 @@ arm:
   state_timeout_s: 0.5         # a running motion fails when its state topic is silent this long
   hold_time_s: 0.1             # time_from_start of the single hold point sent by stop/cancel
   cartesian_rate_hz: 50.0      # cartesian targets are streamed along the path at this rate
+
+wrench:                        # the wrist force/torque sensor (ur_robot_driver's
+  enabled: true                # force_torque_sensor_broadcaster); false: a robot without one
+                               # (leaves that pull or tug then fail at setup, naming it)
+  rate_hz: 50.0                # nominal rate: sim-node publishes it with its states (50 Hz);
+                               # an e-series UR publishes 500 Hz
+  stale_after_s: 0.1           # a reading older than this (run clock) is refused: five periods
+                               # at 50 Hz; not in the paper
 
 gripper:
   joint_names: {left: gripper_left_finger_joint, right: gripper_right_finger_joint}

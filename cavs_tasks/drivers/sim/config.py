@@ -84,6 +84,12 @@ class TubePhysics:
         hook_lift_n: Vertical pull that lifts a hook off its pin, N. Not in the
             paper; between the LC and SC longitudinal grip capacities, so that
             fingertips in LC slide up off a hooked tube while SC lifts the hook.
+        hook_lift_m: Upward travel of the held tube, with hook B on its pin and
+            a grip of at least ``hook_lift_n``, that lifts the hook off, m. Not
+            in the paper: 1 mm, far below the 17 mm pin but above the
+            sub-micrometre vertical jitter of a motion sent as joint points
+            (the IK and forward-kinematics round trip over ROS 2); a release in
+            SC lifts by centimetres.
         hook_tolerance_m: Largest distance from hook B to pin B's axis at which
             lowering hooks it, m. Not in the paper; ±2.5 mm, a hook loop of 9 mm
             inner diameter on a 4 mm pin.
@@ -110,6 +116,7 @@ class TubePhysics:
     cylinder_friction: float = 0.6
     hook_hold_n: float = 4.0
     hook_lift_n: float = 3.0
+    hook_lift_m: float = 0.001
     hook_tolerance_m: float = 0.0025
     cavs_half_length_m: float = 0.0125
     free_across_grip: bool = False

@@ -105,6 +105,7 @@ class TubeModel:
     _eye: float = 0.0  # _eye_span of _grip, m
     _z: float = 0.0
     _end_dir: Vec = (1.0, 0.0)
+    _lift_b: float = 0.0  # upward travel of the held tube since hook B went on, m
 
     def __post_init__(self) -> None:
         self.length = self.scene.tube.length
@@ -426,17 +427,21 @@ class TubeModel:
     def _vertical(self, t: float, dz: float, vertical_capacity: float) -> None:
         """Lift or lower the held tube with the fingers, or let them slide along it."""
         ph = self.physics
+        if self.hook_b_on and dz < 0:
+            self._lift_b = max(0.0, self._lift_b + dz)
         if dz > 0 and self.hook_b_on:
             if vertical_capacity >= ph.hook_lift_n:
-                self.hook_b_on = False
-                self.events.append(
-                    TubeEvent(
-                        t,
-                        "hook_b_off",
-                        f"hook B lifted off pin B (grip {vertical_capacity:.2f} N >= "
-                        f"{ph.hook_lift_n:.2f} N)",
+                self._lift_b += dz
+                if self._lift_b >= ph.hook_lift_m:
+                    self.hook_b_on = False
+                    self.events.append(
+                        TubeEvent(
+                            t,
+                            "hook_b_off",
+                            f"hook B lifted off pin B (grip {vertical_capacity:.2f} N >= "
+                            f"{ph.hook_lift_n:.2f} N, lifted {self._lift_b * 1000:.1f} mm)",
+                        )
                     )
-                )
             else:
                 self.v_offset -= dz
         elif dz > 0:
@@ -463,6 +468,7 @@ class TubeModel:
             miss = math.hypot(xy[0] - self.pin_b[0], xy[1] - self.pin_b[1])
             if miss <= self.physics.hook_tolerance_m:
                 self.hook_b_on = True
+                self._lift_b = 0.0
                 self.events.append(
                     TubeEvent(t, "hook_b_on", f"hook B on pin B ({miss * 1000:.1f} mm off axis)")
                 )
