@@ -109,6 +109,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     if (args.task is None) == (args.tree is None):
         raise CavsError("run", "a TASK name or --tree FILE (exactly one)", None, show_got=False)
+    if args.manual and args.backend != "ros2":
+        # Nothing would move the arm: the simulators have no simulated person yet, and a
+        # run that waits for one only fails at its time limit.
+        raise CavsError(
+            "--manual",
+            "the ros2 backend (a person moves the real arm; the simulators have no "
+            "simulated operator yet)",
+            args.backend,
+        )
     progress = None if args.json or args.quiet else Progress()
     operator = StdinOperator() if args.manual else None
     # On the robot frames arrive on their own schedule: look for them 8 times a
