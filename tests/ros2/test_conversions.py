@@ -508,3 +508,47 @@ def test_wrench_round_trip_and_a_non_finite_component_is_refused() -> None:
     msg.wrench.torque.z = math.inf
     with pytest.raises(DriverError, match="wrench"):
         wrench_from_msg(msg)
+
+
+def test_red_area_round_trip_maps_x_r_img_y_area_z_reference() -> None:
+    from cavs_tasks.drivers.ros2.conversions import RedArea, red_area_from_msg, red_area_to_msg
+
+    reading = RedArea(0.4, 1234.5, 3086.25, 1_700_000_000.25, "fingertip_left")
+    msg = red_area_to_msg(reading)
+    assert (msg.vector.x, msg.vector.y, msg.vector.z) == (0.4, 1234.5, 3086.25)
+    assert msg.header.frame_id == "fingertip_left"
+    assert red_area_from_msg(msg) == reading
+    uncalibrated = red_area_from_msg(red_area_to_msg(RedArea(math.nan, 10.0, math.nan, 1.0, "")))
+    assert math.isnan(uncalibrated.r_img) and math.isnan(uncalibrated.sc_area_px)
+    with pytest.raises(DriverError, match=r"red_area\.vector\.y"):
+        red_area_to_msg(RedArea(0.1, -1.0, 10.0, 1.0, ""))
+    with pytest.raises(DriverError, match=r"red_area\.vector\.z"):
+        red_area_to_msg(RedArea(0.1, 1.0, math.inf, 1.0, ""))
+
+
+def test_jpeg_round_trip_and_camera_info() -> None:
+    from sensor_msgs.msg import CompressedImage
+
+    from cavs_tasks.drivers.ros2.conversions import camera_info_to_msg, jpeg_from_msg, jpeg_to_msg
+
+    image = np.full((24, 32, 3), (50, 40, 185), np.uint8)
+    msg = jpeg_to_msg(image, 5.5, "fingertip_right", quality=90)
+    assert (msg.format, msg.header.frame_id, time_from_msg(msg.header.stamp)) == (
+        "jpeg",
+        "fingertip_right",
+        5.5,
+    )
+    decoded = jpeg_from_msg(deserialize_message(serialize_message(msg), CompressedImage))
+    assert decoded.shape == image.shape
+    assert np.abs(decoded.astype(int) - image).max() <= 3
+    with pytest.raises(FrameError, match="format"):
+        jpeg_from_msg(CompressedImage(format="png"))
+    with pytest.raises(FrameError, match=r"compressed_image\.data"):
+        jpeg_from_msg(CompressedImage(format="jpeg", data=b"not a jpeg"))
+    with pytest.raises(FrameError, match="shape"):
+        jpeg_to_msg(np.zeros((4, 4), np.uint8), 0.0, "")
+    info = camera_info_to_msg(320, 240, 2.0, "fingertip_left")
+    assert (info.width, info.height, info.header.frame_id) == (320, 240, "fingertip_left")
+    assert list(info.k) == [0.0] * 9  # uncalibrated
+    with pytest.raises(DriverError, match="camera_info"):
+        camera_info_to_msg(0, 240, 0.0, "")

@@ -162,6 +162,34 @@ def test_calibration_files_are_read_relative_to_the_config_file(tmp_path: Path) 
     assert caught.value.field == "ros2.calibration.files"
 
 
+def test_camera_node_defaults_and_their_checks() -> None:
+    cfg = load_config()
+    t = cfg.topics
+    assert t.per_finger("compressed_image", Finger.LEFT) == "/fingertip/left/image_raw/compressed"
+    assert t.per_finger("camera_info", Finger.RIGHT) == "/fingertip/right/camera_info"
+    assert t.per_finger("red_area", Finger.LEFT) == "/fingertip/left/red_area"
+    assert t.per_finger("red_area", Finger.LEFT) != t.per_finger("r_img", Finger.LEFT)
+    c = cfg.camera_node
+    assert (c.node_name, c.start, c.stop, c.calibrate) == (
+        "fingertip_camera",
+        "/fingertip_camera/start",
+        "/fingertip_camera/stop",
+        "/fingertip_camera/calibrate",
+    )
+    assert (c.calibration_frames, c.reconnect_period_s, c.jpeg_quality) == (30, 1.0, 80)
+    for overrides, field in [
+        ({"topics": {"red_area": "/red_area"}}, "ros2.topics.red_area"),
+        ({"camera_node": {"calibration_frames": 0}}, "ros2.camera_node.calibration_frames"),
+        ({"camera_node": {"jpeg_quality": 101}}, "ros2.camera_node.jpeg_quality"),
+        ({"camera_node": {"jpeg_quality": 8.5}}, "ros2.camera_node.jpeg_quality"),
+        ({"camera_node": {"reconnect_period_s": 0}}, "ros2.camera_node.reconnect_period_s"),
+        ({"camera_node": {"calibrate": "not a name"}}, "ros2.camera_node.calibrate"),
+    ]:
+        with pytest.raises(ConfigError) as caught:
+            load_config(overrides=overrides)
+        assert caught.value.field == field
+
+
 def test_calibration_from_config_reads_both_fingers() -> None:
     cfg = load_config(
         overrides={"calibration": {"source": "config", "reference_px": {"left": 10, "right": 12.5}}}

@@ -34,6 +34,7 @@ __all__ = [
     "SCHEMA_VERSION",
     "ArmSettings",
     "CalibrationSettings",
+    "CameraNodeSettings",
     "ClockSettings",
     "GripperJoints",
     "QosSettings",
@@ -65,7 +66,7 @@ QOS_NAMES = ("sensor_data", "reliable", "transient_local")
 
 # A ROS 2 topic or service name, absolute or relative, with {finger} allowed as a placeholder.
 _NAME = re.compile(r"^(/|~/)?([A-Za-z_{][A-Za-z0-9_{}]*)(/[A-Za-z_{][A-Za-z0-9_{}]*)*$")
-_PER_FINGER = ("image", "r_img", "friction_mode")
+_PER_FINGER = ("image", "compressed_image", "camera_info", "red_area", "r_img", "friction_mode")
 
 
 class _Section:
@@ -98,6 +99,12 @@ class _Section:
             bracket = "(" if lo_open else "["
             raise ConfigError(self.field(key), f"a number in {bracket}{lo:g}, {hi:g}]", value)
         return float(value)
+
+    def integer(self, key: str, lo: int, hi: int) -> int:
+        value = self.raw(key)
+        if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+            raise ConfigError(self.field(key), f"an integer in [{lo}, {hi}]", value)
+        return value
 
     def flag(self, key: str) -> bool:
         value = self.raw(key)
@@ -156,10 +163,10 @@ class ClockSettings:
 
 @dataclass(frozen=True)
 class TopicNames:
-    """Topic names (DESIGN.md's table).
+    """Topic names (DESIGN.md's table, README's camera-node rows).
 
-    ``image``, ``r_img`` and ``friction_mode`` hold a ``{finger}`` placeholder,
-    replaced by ``left`` or ``right``.
+    ``image``, ``compressed_image``, ``camera_info``, ``red_area``, ``r_img`` and
+    ``friction_mode`` hold a ``{finger}`` placeholder, replaced by ``left`` or ``right``.
 
     Raises:
         ConfigError: If a per-finger name lacks the placeholder.
@@ -172,6 +179,9 @@ class TopicNames:
     finger_commands: str
     finger_states: str
     image: str
+    compressed_image: str
+    camera_info: str
+    red_area: str
     r_img: str
     friction_mode: str
     diagnostics: str
@@ -188,7 +198,7 @@ class TopicNames:
                 )
 
     def per_finger(self, key: str, finger: Finger) -> str:
-        """The topic ``key`` (image, r_img or friction_mode) of ``finger``."""
+        """The per-finger topic ``key`` (one of the placeholder keys above) of ``finger``."""
         template: str = getattr(self, key)
         return template.replace("{finger}", finger.value)
 
@@ -310,6 +320,29 @@ class CalibrationSettings:
 
 
 @dataclass(frozen=True)
+class CameraNodeSettings:
+    """Settings only ``cavs-tasks camera-node`` reads (see ``default.yaml``).
+
+    Args:
+        node_name: The node's name.
+        start: Trigger service that opens the cameras and publishes.
+        stop: Trigger service that releases the cameras.
+        calibrate: Trigger service that takes an SC reference of each camera.
+        calibration_frames: Frames a calibration takes the median of.
+        reconnect_period_s: A camera that is not delivering is reopened this often, s.
+        jpeg_quality: Quality of the JPEG CompressedImage, 1-100.
+    """
+
+    node_name: str
+    start: str
+    stop: str
+    calibrate: str
+    calibration_frames: int
+    reconnect_period_s: float
+    jpeg_quality: int
+
+
+@dataclass(frozen=True)
 class SimNodeSettings:
     """Settings only sim-node reads."""
 
@@ -338,6 +371,7 @@ class Ros2Config:
     wrench: WrenchSettings
     reporting: ReportingSettings
     calibration: CalibrationSettings
+    camera_node: CameraNodeSettings
     sim_node: SimNodeSettings
 
 
@@ -422,6 +456,18 @@ def _calibration(s: _Section, base_dir: Path) -> CalibrationSettings:
     )
 
 
+def _camera_node(s: _Section) -> CameraNodeSettings:
+    return CameraNodeSettings(
+        node_name=s.name("node_name"),
+        start=s.name("start"),
+        stop=s.name("stop"),
+        calibrate=s.name("calibrate"),
+        calibration_frames=s.integer("calibration_frames", 1, 10000),
+        reconnect_period_s=s.number("reconnect_period_s", 0.0, 3600.0),
+        jpeg_quality=s.integer("jpeg_quality", 1, 100),
+    )
+
+
 def _sim_node(s: _Section) -> SimNodeSettings:
     joints = s.raw("reference_joints_rad")
     if not (
@@ -497,6 +543,7 @@ def _parse(data: Mapping[str, Any], base_dir: Path) -> Ros2Config:
             delivery_window_s=reporting.number("delivery_window_s", 0.0, 3600.0),
         ),
         calibration=_calibration(root.sub("calibration"), base_dir),
+        camera_node=_camera_node(root.sub("camera_node")),
         sim_node=_sim_node(root.sub("sim_node")),
     )
 

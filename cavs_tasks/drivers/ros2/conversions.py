@@ -12,6 +12,16 @@ of the message buffer (``np.frombuffer`` plus a reshape, row padding included);
 subscriptions created with ``raw=True``, :func:`image_from_cdr` reads the
 serialized bytes directly (no Python message is built), and :func:`image_to_cdr`
 serializes a frame in one copy of its pixels, to publish as bytes.
+:func:`jpeg_to_msg` and :func:`jpeg_from_msg` are the ``sensor_msgs/CompressedImage``
+(format ``jpeg``) of a frame and back; :func:`camera_info_to_msg` is the
+``sensor_msgs/CameraInfo`` sent with each image.
+
+The red area measured at a camera (``cavs-tasks camera-node``) travels as a
+``geometry_msgs/Vector3Stamped`` (:func:`red_area_to_msg`, :func:`red_area_from_msg`):
+``vector.x`` = r_img (eq. (11), a fraction), ``vector.y`` = the red area (px),
+``vector.z`` = the SC reference area it was divided by (px); x and z are NaN
+before the camera is calibrated. ``header.stamp`` is the frame's capture time and
+``header.frame_id`` the camera's frame.
 
 Errors: a malformed image raises :class:`~cavs_tasks.errors.FrameError`; any other
 message that cannot be read (missing joints, wrong array length, non-finite value)
@@ -33,8 +43,8 @@ import numpy as np
 import numpy.typing as npt
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Pose as PoseMsg
-from geometry_msgs.msg import PoseStamped, Vector3, WrenchStamped
-from sensor_msgs.msg import Image, JointState
+from geometry_msgs.msg import PoseStamped, Vector3, Vector3Stamped, WrenchStamped
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 from std_msgs.msg import Float64MultiArray, Header
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -43,9 +53,11 @@ from cavs_tasks.errors import DriverError, FrameError, SafetyLimitError
 
 __all__ = [
     "IMAGE_ENCODINGS",
+    "RedArea",
     "StampedImage",
     "StampedPose",
     "TrajectoryPoint",
+    "camera_info_to_msg",
     "duration_from_msg",
     "duration_to_msg",
     "finger_command_from_msg",
@@ -59,10 +71,14 @@ __all__ = [
     "joint_state_to_msg",
     "joint_trajectory_from_msg",
     "joint_trajectory_to_msg",
+    "jpeg_from_msg",
+    "jpeg_to_msg",
     "pose_from_msg",
     "pose_stamped_from_msg",
     "pose_stamped_to_msg",
     "pose_to_msg",
+    "red_area_from_msg",
+    "red_area_to_msg",
     "time_from_msg",
     "time_to_msg",
     "wrench_from_msg",
@@ -430,6 +446,109 @@ def frame_from_msg(msg: Image, seq: int, *, copy: bool = False) -> Frame:
     """
     return Frame(
         image=image_from_msg(msg, copy=copy), stamp=time_from_msg(msg.header.stamp), seq=seq
+    )
+
+
+def jpeg_to_msg(
+    image: npt.NDArray[Any], stamp: float, frame_id: str, quality: int = 80
+) -> CompressedImage:
+    """A sensor_msgs/CompressedImage (format ``jpeg``) of an H x W x 3 uint8 BGR frame.
+
+    Args:
+        image: The frame.
+        stamp: Header stamp, s.
+        frame_id: Header frame.
+        quality: JPEG quality, 1-100 (OpenCV's libjpeg).
+
+    Raises:
+        FrameError: If the array is not a non-empty H x W x 3 uint8 image or does not encode.
+        DriverError: If the stamp cannot be a ROS time or the frame id holds a NUL.
+    """
+    pixels = _outgoing_pixels(image, "bgr8")
+    ok, buffer = cv2.imencode(".jpg", pixels, [int(cv2.IMWRITE_JPEG_QUALITY), int(quality)])
+    if not ok:
+        raise FrameError("compressed_image.data", "a frame JPEG can encode", image.shape)
+    msg = CompressedImage(header=_header(stamp, frame_id), format="jpeg")
+    data = array.array("B")
+    data.frombytes(buffer.tobytes())
+    msg.data = data
+    return msg
+
+
+def jpeg_from_msg(msg: CompressedImage) -> ImageArray:
+    """The H x W x 3 uint8 BGR pixels of a JPEG sensor_msgs/CompressedImage.
+
+    Raises:
+        FrameError: If the format is not JPEG or the data does not decode.
+    """
+    fmt = str(msg.format)
+    if "jpeg" not in fmt and "jpg" not in fmt:
+        raise FrameError("compressed_image.format", "jpeg", fmt)
+    decoded = cv2.imdecode(np.frombuffer(msg.data, dtype=np.uint8), cv2.IMREAD_COLOR)
+    if decoded is None:
+        raise FrameError("compressed_image.data", "JPEG bytes", len(msg.data))
+    return cast(ImageArray, decoded)
+
+
+def camera_info_to_msg(width: int, height: int, stamp: float, frame_id: str) -> CameraInfo:
+    """The sensor_msgs/CameraInfo of an uncalibrated camera: its size, stamp and frame.
+
+    The intrinsics are left zero, which ROS reads as "uncalibrated": a
+    fingertip camera sees the red area, not geometry (eq. (11) has no focal length).
+
+    Raises:
+        DriverError: If a size is not positive, the stamp cannot be a ROS time or the
+            frame id holds a NUL.
+    """
+    if width < 1 or height < 1:
+        raise DriverError("camera_info.width/height", "a positive size in px", (width, height))
+    return CameraInfo(header=_header(stamp, frame_id), width=int(width), height=int(height))
+
+
+class RedArea(NamedTuple):
+    """The red area of one frame, measured at the camera (see the module docstring)."""
+
+    r_img: float
+    """Red area over the SC reference, a fraction (eq. (11)); NaN before calibration."""
+    red_area_px: float
+    """The red area, px."""
+    sc_area_px: float
+    """The SC reference area, px; NaN before calibration."""
+    stamp: float
+    """Capture time of the frame, s."""
+    frame_id: str
+    """The camera's frame."""
+
+
+def red_area_to_msg(reading: RedArea) -> Vector3Stamped:
+    """The geometry_msgs/Vector3Stamped of a red-area reading (x r_img, y area, z SC area).
+
+    Raises:
+        DriverError: If the area is not finite and >= 0, r_img or the SC area is
+            infinite or negative, the stamp cannot be a ROS time or the frame id holds a NUL.
+    """
+    if not (math.isfinite(reading.red_area_px) and reading.red_area_px >= 0):
+        raise DriverError("red_area.vector.y", "a finite red area >= 0 px", reading.red_area_px)
+    for field, value in (("x", reading.r_img), ("z", reading.sc_area_px)):
+        if math.isinf(value) or value < 0:
+            raise DriverError(f"red_area.vector.{field}", "a value >= 0, or NaN", value)
+    msg = Vector3Stamped(header=_header(reading.stamp, reading.frame_id))
+    msg.vector = Vector3(x=reading.r_img, y=reading.red_area_px, z=reading.sc_area_px)
+    return msg
+
+
+def red_area_from_msg(msg: Vector3Stamped) -> RedArea:
+    """The reading of :func:`red_area_to_msg`'s message.
+
+    Raises:
+        DriverError: If the red area is not finite and >= 0.
+    """
+    v = msg.vector
+    area = float(v.y)
+    if not (math.isfinite(area) and area >= 0):
+        raise DriverError("red_area.vector.y", "a finite red area >= 0 px", area)
+    return RedArea(
+        float(v.x), area, float(v.z), time_from_msg(msg.header.stamp), str(msg.header.frame_id)
     )
 
 

@@ -34,6 +34,9 @@ topics:
   finger_commands: /gripper/finger_position_controller/commands        # std_msgs/Float64MultiArray
   finger_states: /gripper/joint_states                                 # sensor_msgs/JointState
   image: /fingertip/{finger}/image_raw                                 # sensor_msgs/Image
+  compressed_image: /fingertip/{finger}/image_raw/compressed           # sensor_msgs/CompressedImage (camera-node)
+  camera_info: /fingertip/{finger}/camera_info                         # sensor_msgs/CameraInfo (camera-node)
+  red_area: /fingertip/{finger}/red_area                               # geometry_msgs/Vector3Stamped (camera-node)
   r_img: /fingertip/{finger}/r_img                                     # std_msgs/Float64
   friction_mode: /fingertip/{finger}/friction_mode                     # std_msgs/String
   diagnostics: /diagnostics                                            # diagnostic_msgs/DiagnosticArray
@@ -110,6 +113,18 @@ calibration:
                                # (cavs_tasks/perception/calibration.py), for source: files;
                                # relative to this file's folder
   reference_px: null           # {left: px, right: px}: SC reference red areas, for source: config
+
+camera_node:                   # `cavs-tasks camera-node`, the fingertip camera driver
+  node_name: fingertip_camera
+  start: /fingertip_camera/start          # std_srvs/Trigger: open the cameras and publish
+  stop: /fingertip_camera/stop            # std_srvs/Trigger: release the cameras
+  calibrate: /fingertip_camera/calibrate  # std_srvs/Trigger: SC reference of each camera
+  calibration_frames: 30       # frames a calibration takes the median of (1 s at 30 Hz; not in
+                               # the paper: enough to reject an odd frame)
+  reconnect_period_s: 1.0      # a camera that cannot be opened, or stopped delivering, is
+                               # reopened this often (not in the paper)
+  jpeg_quality: 80             # CompressedImage quality, as run.mcap's (about 1.5 % on the red
+                               # area of a decoded frame, README "Recording's cost")
 
 sim_node:
   node_name: cavs_sim
