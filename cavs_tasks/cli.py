@@ -15,7 +15,8 @@ Subcommands:
 - ``inspect RUN``: print a run's summary and re-draw its plots from its
   ``run.mcap`` alone;
 - ``model-plot``: write Fig. 7 (r_img against deformation) as a PNG;
-- ``sim-node``: the simulator as ROS 2 nodes (needs the ros2 extra).
+- ``sim-node``: the simulator as ROS 2 nodes (needs the ros2 extra);
+- ``camera-node``: the real fingertip cameras as a ROS 2 node (needs the ros2 extra).
 """
 
 from __future__ import annotations
@@ -457,6 +458,22 @@ def _cmd_sim_node(args: argparse.Namespace) -> int:
     return code
 
 
+def _cmd_camera_node(args: argparse.Namespace) -> int:
+    try:
+        import rclpy  # noqa: F401  (the ros2 extra; the node imports it when called)
+    except ImportError as exc:
+        raise CavsError(
+            "camera-node",
+            "the ros2 extra installed (pip install 'cavs_tasks[ros2]')",
+            str(exc),
+            show_got=False,
+        ) from None
+    from cavs_tasks.nodes.commands import camera_node_main
+
+    code: int = camera_node_main(args)
+    return code
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="cavs-tasks",
@@ -589,6 +606,14 @@ def _parser() -> argparse.ArgumentParser:
     except ImportError:
         node.description = "needs the ros2 extra: pip install 'cavs_tasks[ros2]'"
     node.set_defaults(func=_cmd_sim_node)
+
+    camera = sub.add_parser(
+        "camera-node", help="the fingertip cameras as a ROS 2 node (ros2 extra)"
+    )
+    from cavs_tasks.nodes.commands import add_camera_node_arguments
+
+    add_camera_node_arguments(camera)
+    camera.set_defaults(func=_cmd_camera_node)
     return parser
 
 

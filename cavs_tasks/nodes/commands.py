@@ -1,9 +1,9 @@
-"""What ``cavs-tasks sim-node`` calls: sim-node's options and main.
+"""What ``cavs-tasks sim-node`` and ``cavs-tasks camera-node`` call: their options and mains.
 
-Importing this module loads neither rclpy nor the simulator (the CLI builds
-its parser from :func:`add_sim_node_arguments` on every start); the heavy
-modules are imported inside the functions. A run over ROS 2 is assembled by
-:func:`cavs_tasks.runtime.session.ros2_runner`.
+Importing this module loads neither rclpy, OpenCV nor the simulator (the CLI builds
+its parser from :func:`add_sim_node_arguments` and :func:`add_camera_node_arguments`
+on every start); the heavy modules are imported inside the functions. A run over
+ROS 2 is assembled by :func:`cavs_tasks.runtime.session.ros2_runner`.
 """
 
 from __future__ import annotations
@@ -11,8 +11,14 @@ from __future__ import annotations
 import argparse
 
 from cavs_tasks.arguments import image_size, integer, number
+from cavs_tasks.nodes.sources import camera_source
 
-__all__ = ["add_sim_node_arguments", "sim_node_main"]
+__all__ = [
+    "add_camera_node_arguments",
+    "add_sim_node_arguments",
+    "camera_node_main",
+    "sim_node_main",
+]
 
 
 def add_sim_node_arguments(parser: argparse.ArgumentParser) -> None:
@@ -66,3 +72,82 @@ def sim_node_main(args: argparse.Namespace) -> int:
     from cavs_tasks.nodes.sim_node import options_from_args, run_sim_node
 
     return run_sim_node(options_from_args(args))
+
+
+def add_camera_node_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options of ``cavs-tasks camera-node`` to ``parser``."""
+    for finger in ("left", "right"):
+        parser.add_argument(
+            f"--{finger}",
+            type=camera_source,
+            metavar="SOURCE",
+            help=f"the {finger} fingertip camera: a device index, a /dev/video path, or a "
+            "video file (at least one of --left, --right)",
+        )
+    parser.add_argument("--config", help="ROS 2 names/QoS YAML (default: the packaged one)")
+    parser.add_argument(
+        "--size",
+        type=image_size,
+        default="320x240",
+        help="WIDTHxHEIGHT every frame must have, px (default 320x240); asked of a device, "
+        "and a frame of another size is rejected and reported, never resized",
+    )
+    parser.add_argument(
+        "--rate",
+        type=number("Hz", above=0.0, most=1000.0),
+        help="frames per second asked of a device and the pace of a video file, Hz "
+        "(default: the config's cameras.rate_hz, 30)",
+    )
+    parser.add_argument(
+        "--images",
+        choices=("raw", "jpeg", "off"),
+        default="raw",
+        help="image stream: sensor_msgs/Image (default), JPEG CompressedImage, or none; "
+        "the red area is published for every frame in any case",
+    )
+    parser.add_argument(
+        "--image-rate",
+        type=number("Hz", above=0.0, most=1000.0),
+        help="at most this many images per second per camera, Hz (default: every frame)",
+    )
+    parser.add_argument(
+        "--fourcc",
+        choices=("MJPG", "YUYV"),
+        default="MJPG",
+        help="the encoding asked of a V4L2 device (default MJPG)",
+    )
+    parser.add_argument(
+        "--loop",
+        action="store_true",
+        help="a video file starts again at its end (default: it ends, and its camera "
+        "reports STALE until the start service)",
+    )
+    parser.add_argument(
+        "--calibration-dir",
+        metavar="DIR",
+        help="where the calibration records left.yaml and right.yaml are loaded from at "
+        "start-up and saved to by the calibrate service",
+    )
+    parser.add_argument(
+        "--calibration-frames",
+        type=integer(1),
+        help="frames a calibration takes the median of "
+        "(default: the config's camera_node.calibration_frames, 30)",
+    )
+    parser.add_argument(
+        "--duration",
+        type=number("s", above=0.0),
+        help="stop after this many seconds (default: run until SIGINT or SIGTERM)",
+    )
+
+
+def camera_node_main(args: argparse.Namespace) -> int:
+    """Run camera-node with parsed :func:`add_camera_node_arguments` options; the exit code.
+
+    Raises:
+        ConfigError: For a bad option or config file.
+        CalibrationError: For a refused calibration record.
+    """
+    from cavs_tasks.nodes.camera_node import options_from_args, run_camera_node
+
+    return run_camera_node(options_from_args(args))

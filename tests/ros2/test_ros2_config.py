@@ -293,3 +293,17 @@ def test_the_package_and_the_cli_parser_import_without_rclpy() -> None:
         [sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=60
     )
     assert result.returncode == 0, result.stderr + result.stdout
+
+
+def test_the_cli_parser_imports_neither_opencv_nor_numba() -> None:
+    code = (
+        "import sys\n"
+        "from cavs_tasks.cli import _parser\n"
+        "_parser().parse_args(['camera-node', '--left', '0', '--size', '640x480'])\n"
+        "heavy = sorted(m for m in sys.modules if m.split('.')[0] in ('cv2', 'numba', 'rclpy'))\n"
+        "assert not heavy, heavy\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=60
+    )
+    assert result.returncode == 0, result.stderr + result.stdout
