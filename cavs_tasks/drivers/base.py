@@ -49,13 +49,15 @@ __all__ = [
 ]
 
 
-#: A fingertip frame older than this is stale, s: the friction loop's default
-#: limit and the ROS 2 diagnostics' before a loop is attached. Not in the paper:
+#: A fingertip camera that has sent no new frame for this long is silent, s: the
+#: friction loop's default stale limit (``LoopSettings.stale_after_s``, counted
+#: from the newest frame's arrival; frames that keep arriving late are held, not
+#: stale) and the ROS 2 diagnostics' before a loop is attached. Not in the paper:
 #: six periods at 30 Hz. It is a safety number: at least twice the worst age of
-#: the loop's frame measured over ROS 2 (sim-node at time scale 2: 67 ms, one
-#: lost frame; ``benchmarks/bench_frame_gaps.py``), and small enough that a dead
-#: sim-node is seen within 0.5 s (with the sim-time clock's 0.15 s pause,
-#: ``ros2.clock.max_pause_s``).
+#: the loop's frame measured over ROS 2 on a lightly loaded machine (sim-node at
+#: time scale 2: 67 ms, one lost frame; ``benchmarks/bench_frame_gaps.py``), and
+#: small enough that a dead sim-node is seen within 0.5 s (with the sim-time
+#: clock's 0.15 s pause, ``ros2.clock.max_pause_s``).
 STALE_AFTER_S = 0.2
 
 

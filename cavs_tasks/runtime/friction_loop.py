@@ -75,19 +75,28 @@ class LoopSettings:
             frame's age does not bias the step. Over ROS 2 a frame's age when
             the loop takes it measured p99.9 16 ms, max 35 ms
             (``benchmarks/bench_frame_gaps.py``, README).
-        stale_after_s: A newest frame older than this means the camera is
-            silent: stop, s (:data:`~cavs_tasks.drivers.base.STALE_AFTER_S`,
-            argued there).
+        stale_after_s: No new frame from a camera for this long, on the run's
+            clock, means the camera is silent: stop, s
+            (:data:`~cavs_tasks.drivers.base.STALE_AFTER_S`, argued there).
+            Frames that keep arriving, however late, are not silence: they are
+            held by ``late_after_s`` (issue 9: a single late frame must not
+            decide that a camera is dead).
+        max_age_s: A newest frame older than this stops the loop even while
+            frames arrive: the camera's pipeline is backed up, not hiccuping, s.
+            Not in the paper: 30 periods at 30 Hz, five stale limits, over three
+            times the worst age measured over ROS 2 under heavy load (0.30 s,
+            issue 9's stress runs).
         contact_r: r_img above which the CAVS touches the object
             (:data:`~cavs_tasks.perception.sensor.DEFAULT_CONTACT_R`, argued there).
     """
 
     late_after_s: float = 4.0 / 30.0
     stale_after_s: float = STALE_AFTER_S
+    max_age_s: float = 1.0
     contact_r: float = DEFAULT_CONTACT_R
 
     def __post_init__(self) -> None:
-        for name in ("late_after_s", "stale_after_s"):
+        for name in ("late_after_s", "stale_after_s", "max_age_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ConfigError(f"loop.{name}", "a positive number of seconds", value)
@@ -96,6 +105,12 @@ class LoopSettings:
                 "loop.late_after_s",
                 f"at most loop.stale_after_s ({self.stale_after_s:g} s)",
                 self.late_after_s,
+            )
+        if self.max_age_s < self.stale_after_s:
+            raise ConfigError(
+                "loop.max_age_s",
+                f"at least loop.stale_after_s ({self.stale_after_s:g} s)",
+                self.max_age_s,
             )
 
 
@@ -171,6 +186,8 @@ class FrictionModeLoop:
         for f, area in (references_px or {}).items():
             self.set_reference(f, area)
         self._seq: dict[Finger, int] = {f: -1 for f in FINGERS}
+        self._seen: dict[Finger, int] = {f: -1 for f in FINGERS}
+        self._heard: dict[Finger, float | None] = dict.fromkeys(FINGERS)
         self._area: dict[Finger, tuple[float, float]] = {f: (math.nan, math.nan) for f in FINGERS}
         unseen = FingerState(
             r_img=math.nan,
@@ -248,11 +265,22 @@ class FrictionModeLoop:
         commands: dict[Finger, float] = {}
         for f in FINGERS:
             frame = cameras.latest(f)
-            # Before the first frame, age counts from the loop's first step.
-            age = now - (self._started if frame is None else frame.stamp)
-            if age > settings.stale_after_s:
-                what = "no frame yet" if frame is None else f"newest frame {age:.2f} s old"
+            if frame is not None and frame.seq != self._seen[f]:
+                self._seen[f], self._heard[f] = frame.seq, now
+            # Silence counts from the newest frame's arrival (the loop's first step before one).
+            heard = self._heard[f]
+            silence = now - (self._started if heard is None else heard)
+            if silence > settings.stale_after_s:
+                what = "no frame yet" if frame is None else f"no new frame for {silence:.2f} s"
                 self._stop(f, f"{f.value} camera stale: {what}")
+                continue
+            age = math.nan if frame is None else now - frame.stamp
+            if age > settings.max_age_s:
+                self._stop(
+                    f,
+                    f"{f.value} camera stale: newest frame {age:.2f} s old "
+                    f"(frames arrive, but over {settings.max_age_s:g} s late)",
+                )
                 continue
             last = self._seq[f]
             if frame is None or frame.seq == last:

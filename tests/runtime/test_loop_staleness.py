@@ -1,9 +1,10 @@
-"""The friction loop's two staleness rules: a late frame is not stepped on, a silent camera stops.
+"""The friction loop's staleness rules: a late frame is held, a silent or backed-up camera stops.
 
 Each test drives a real :class:`FrictionModeLoop` (eq. (12) controller, the real red-area
 detector) over the testing kit's gripper and clock, with a camera whose frames and stamps the
 test chooses. The rules (``LoopSettings``): a new frame older than ``late_after_s`` is
-measured but not stepped on; a newest frame older than ``stale_after_s`` stops the loop.
+measured but not stepped on; no new frame for ``stale_after_s`` stops the loop; frames that
+keep arriving but older than ``max_age_s`` stop it too.
 """
 
 from __future__ import annotations
@@ -79,13 +80,13 @@ def test_a_camera_silent_past_the_stale_limit_stops_the_loop_and_holds() -> None
     loop, cameras, gripper, clock = make_loop()
     cameras.show(200, stamp=clock.now())
     loop.step()
-    clock.advance(0.2)  # the newest frame is exactly at the limit: still running
+    clock.advance(0.2)  # silent for exactly the limit: still running
     loop.step()
     assert loop.fault is None and gripper.holds == 0
     clock.advance(0.01)
     loop.step()
     assert loop.fault is not None
-    assert loop.fault.reason == "left camera stale: newest frame 0.21 s old"
+    assert loop.fault.reason == "left camera stale: no new frame for 0.21 s"
     assert gripper.holds == 1
     commands = len(gripper.commands)
     cameras.show(200, stamp=clock.now())  # frames again: the stop stands, nothing moves
@@ -93,9 +94,48 @@ def test_a_camera_silent_past_the_stale_limit_stops_the_loop_and_holds() -> None
     assert len(gripper.commands) == commands
 
 
+def test_frames_that_keep_arriving_late_are_held_not_a_silent_camera() -> None:
+    # Issue 9: frames delayed past the stale limit (0.27 s here) but still arriving are
+    # a backed-up stream, not a dead camera: the loop holds (no step on them) and goes on.
+    loop, cameras, gripper, clock = make_loop()
+    cameras.show(200, stamp=clock.now())
+    loop.step()
+    commands = len(gripper.commands)
+    for _ in range(30):  # one second of frames, each 0.27 s old when it arrives
+        clock.advance(1 / 30)
+        cameras.show(200, stamp=clock.now() - 0.27)
+        loop.step()
+    assert loop.fault is None and gripper.holds == 0
+    assert len(gripper.commands) == commands  # held: none was stepped on
+    assert loop.frames_late == 60
+    clock.advance(1 / 30)
+    cameras.show(200, stamp=clock.now())  # fresh again: stepped on
+    loop.step()
+    assert len(gripper.commands) == commands + 1
+
+
+def test_frames_that_arrive_over_max_age_late_stop_the_loop() -> None:
+    loop, cameras, gripper, clock = make_loop()
+    cameras.show(200, stamp=clock.now())
+    loop.step()
+    clock.advance(1 / 30)
+    cameras.show(200, stamp=clock.now() - 0.99)  # under the 1 s limit: held
+    loop.step()
+    assert loop.fault is None
+    clock.advance(1 / 30)
+    cameras.show(200, stamp=clock.now() - 1.01)
+    loop.step()
+    assert loop.fault is not None and gripper.holds == 1
+    assert loop.fault.reason == (
+        "left camera stale: newest frame 1.01 s old (frames arrive, but over 1 s late)"
+    )
+
+
 @pytest.mark.parametrize(
     ("settings", "field"),
     [
+        ({"max_age_s": 0.1}, "loop.max_age_s"),
+        ({"max_age_s": float("inf")}, "loop.max_age_s"),
         ({"late_after_s": 0.0}, "loop.late_after_s"),
         ({"stale_after_s": float("nan")}, "loop.stale_after_s"),
         ({"late_after_s": 0.3, "stale_after_s": 0.2}, "loop.late_after_s"),
