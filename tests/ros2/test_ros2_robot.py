@@ -682,3 +682,26 @@ def test_the_wrist_wrench_is_read_and_a_stale_one_refused(make_backend: Any, pee
 def test_a_robot_without_a_wrist_sensor_has_no_wrench(make_backend: Any) -> None:
     backend, _ = make_backend({"wrench": {"enabled": False}})
     assert backend.robot.wrench is None
+
+
+def test_close_returns_even_when_rclpy_never_finishes_destroying_the_node(
+    make_backend: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Issue 9's stress saw Node.destroy_node wait for ever, once in 39 runs, after the
+    # executor had stopped: close() must return whatever rclpy does.
+    from cavs_tasks.drivers.ros2 import node as ros_node
+
+    backend, _ = make_backend()
+    release = threading.Event()
+    real_destroy = backend.session.node.destroy_node
+
+    def stuck() -> None:
+        release.wait()  # the hang, until the test lets it go
+        real_destroy()
+
+    monkeypatch.setattr(backend.session.node, "destroy_node", stuck)
+    monkeypatch.setattr(ros_node, "CLOSE_TIMEOUT_S", 0.3)
+    start = time.monotonic()
+    backend.close()
+    assert time.monotonic() - start < 3.0
+    release.set()  # let the teardown finish, so the test leaves nothing running

@@ -42,7 +42,14 @@ from cavs_tasks.drivers.ros2.conversions import time_from_msg
 from cavs_tasks.drivers.ros2.profiles import fastdds_environment
 from cavs_tasks.drivers.ros2.qos import qos_profile
 
-__all__ = ["BACKWARD_JUMP_S", "Latest", "RosClock", "RosSession", "apply_fastdds_profile"]
+__all__ = [
+    "BACKWARD_JUMP_S",
+    "CLOSE_TIMEOUT_S",
+    "Latest",
+    "RosClock",
+    "RosSession",
+    "apply_fastdds_profile",
+]
 
 T = TypeVar("T")
 
@@ -83,6 +90,11 @@ def apply_fastdds_profile(name: str | None) -> dict[str, str]:
     applied = {k: v for k, v in wanted.items() if k not in os.environ}
     os.environ.update(applied)
     return applied
+
+
+CLOSE_TIMEOUT_S = 5.0
+"""Longest wait for rclpy to destroy a node at close, s. Not from ROS: a node
+destroyed normally takes milliseconds; five seconds leaves a loaded machine room."""
 
 
 class Latest(Generic[T]):
@@ -174,12 +186,30 @@ class RosSession:
         return guarded
 
     def close(self) -> None:
-        """Stop the executor, destroy the node and shut the context down. Idempotent."""
+        """Stop the executor, destroy the node and shut the context down. Idempotent.
+
+        Returns within about :data:`CLOSE_TIMEOUT_S` whatever rclpy does: in one
+        end-to-end run of 39 (issue 9's stress), ``Node.destroy_node`` waited for
+        ever for its handle to be released after the executor had stopped, which
+        blocked the process in C where no timeout can reach it. The node's
+        teardown runs in a daemon thread; one that does not finish is logged and
+        left to the process's exit, and so is the context's shutdown after it.
+        """
         if self._closed:
             return
         self._closed = True
         self.executor.shutdown(timeout_sec=1.0)
         self._thread.join(timeout=2.0)
+        teardown = threading.Thread(target=self._teardown, name="ros-node-teardown", daemon=True)
+        teardown.start()
+        teardown.join(timeout=CLOSE_TIMEOUT_S)
+        if teardown.is_alive():
+            self.logger.warning(
+                f"node teardown did not finish within {CLOSE_TIMEOUT_S:g} s; "
+                "left to the process's exit"
+            )
+
+    def _teardown(self) -> None:
         self.node.destroy_node()  # type: ignore[no-untyped-call]
         self.context.try_shutdown()
 
