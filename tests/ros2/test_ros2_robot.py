@@ -684,24 +684,20 @@ def test_a_robot_without_a_wrist_sensor_has_no_wrench(make_backend: Any) -> None
     assert backend.robot.wrench is None
 
 
-def test_close_returns_even_when_rclpy_never_finishes_destroying_the_node(
+def test_close_never_enters_rclpy_node_destruction(
     make_backend: Any, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    # Issue 9's stress saw Node.destroy_node wait for ever, once in 39 runs, after the
-    # executor had stopped: close() must return whatever rclpy does.
-    from cavs_tasks.drivers.ros2 import node as ros_node
-
+    # Issue 9's stress saw Node.destroy_node wait for ever, holding the GIL, after the
+    # executor had stopped: close() stops the executor and the context and leaves the
+    # node to the process, so it returns whatever rclpy would do there.
     backend, _ = make_backend()
-    release = threading.Event()
-    real_destroy = backend.session.node.destroy_node
 
-    def stuck() -> None:
-        release.wait()  # the hang, until the test lets it go
-        real_destroy()
+    def hang() -> None:
+        raise AssertionError("close() must not destroy the node")
 
-    monkeypatch.setattr(backend.session.node, "destroy_node", stuck)
-    monkeypatch.setattr(ros_node, "CLOSE_TIMEOUT_S", 0.3)
+    monkeypatch.setattr(backend.session.node, "destroy_node", hang)
     start = time.monotonic()
     backend.close()
-    assert time.monotonic() - start < 3.0
-    release.set()  # let the teardown finish, so the test leaves nothing running
+    assert time.monotonic() - start < 4.0
+    assert not backend.session.context.ok()  # nothing more is sent or received
+    assert not backend.session.spinning

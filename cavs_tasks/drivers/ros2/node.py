@@ -44,7 +44,6 @@ from cavs_tasks.drivers.ros2.qos import qos_profile
 
 __all__ = [
     "BACKWARD_JUMP_S",
-    "CLOSE_TIMEOUT_S",
     "Latest",
     "RosClock",
     "RosSession",
@@ -90,11 +89,6 @@ def apply_fastdds_profile(name: str | None) -> dict[str, str]:
     applied = {k: v for k, v in wanted.items() if k not in os.environ}
     os.environ.update(applied)
     return applied
-
-
-CLOSE_TIMEOUT_S = 5.0
-"""Longest wait for rclpy to destroy a node at close, s. Not from ROS: a node
-destroyed normally takes milliseconds; five seconds leaves a loaded machine room."""
 
 
 class Latest(Generic[T]):
@@ -186,31 +180,20 @@ class RosSession:
         return guarded
 
     def close(self) -> None:
-        """Stop the executor, destroy the node and shut the context down. Idempotent.
+        """Stop the executor and shut the context down, so nothing more is sent or received.
 
-        Returns within about :data:`CLOSE_TIMEOUT_S` whatever rclpy does: in one
-        end-to-end run of 39 (issue 9's stress), ``Node.destroy_node`` waited for
-        ever for its handle to be released after the executor had stopped, which
-        blocked the process in C where no timeout can reach it. The node's
-        teardown runs in a daemon thread; one that does not finish is logged and
-        left to the process's exit, and so is the context's shutdown after it.
+        Idempotent. The node itself is left to be reclaimed with the process:
+        rclpy's ``Node.destroy_node`` waits, spinning and holding the GIL, until
+        its handle is no longer in use, and in the stress runs of issue 9 it
+        never returned (twice in 43 end-to-end runs, and once in the suite's
+        start-up-timeout test) after the executor had stopped. No timeout can
+        bound a wait that holds the GIL, so close does not enter it.
         """
         if self._closed:
             return
         self._closed = True
         self.executor.shutdown(timeout_sec=1.0)
         self._thread.join(timeout=2.0)
-        teardown = threading.Thread(target=self._teardown, name="ros-node-teardown", daemon=True)
-        teardown.start()
-        teardown.join(timeout=CLOSE_TIMEOUT_S)
-        if teardown.is_alive():
-            self.logger.warning(
-                f"node teardown did not finish within {CLOSE_TIMEOUT_S:g} s; "
-                "left to the process's exit"
-            )
-
-    def _teardown(self) -> None:
-        self.node.destroy_node()  # type: ignore[no-untyped-call]
         self.context.try_shutdown()
 
 
