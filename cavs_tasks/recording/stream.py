@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 import py_trees
 
 from cavs_tasks.drivers.base import FINGERS, Finger, FrictionLoop, Robot
-from cavs_tasks.errors import CavsError
+from cavs_tasks.errors import CavsError, StaleDataError
 from cavs_tasks.model.modes import DEFAULT_THRESHOLDS, FrictionMode
 from cavs_tasks.recording import cdr
 from cavs_tasks.recording.markers import moving_markers, static_markers
@@ -263,7 +263,10 @@ class RunRecording:
                 pose.position,
                 pose.orientation,
             )
-        wrench = robot.wrench.latest() if writing and robot.wrench is not None else None
+        try:
+            wrench = robot.wrench.latest() if writing and robot.wrench is not None else None
+        except StaleDataError:  # a silent sensor is recorded as silence, never a crash
+            wrench = None
         if wrench is not None and wrench.stamp != self._wrench_stamp:
             self._wrench_stamp = wrench.stamp
             self._put(
