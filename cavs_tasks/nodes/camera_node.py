@@ -51,14 +51,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import signal
 import sys
 import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from types import FrameType
-from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
@@ -80,6 +77,7 @@ from cavs_tasks.drivers.ros2.qos import qos_profile
 from cavs_tasks.errors import CalibrationError, CavsError, ConfigError
 from cavs_tasks.model.geometry import CavsGeometry
 from cavs_tasks.nodes.capture import Camera, CameraState, CameraStatus, CaptureSettings
+from cavs_tasks.nodes.process import node_main, stop_on_signals
 from cavs_tasks.nodes.sources import CameraSource
 from cavs_tasks.perception.calibration import (
     CalibrationRecord,
@@ -562,24 +560,13 @@ def run_camera_node(options: CameraNodeOptions) -> int:
     Raises:
         CalibrationError: For a refused calibration record.
     """
-    stop = threading.Event()
-
-    def on_signal(signum: int, frame: FrameType | None) -> None:
-        stop.set()
-
-    previous: dict[signal.Signals, Any] = {}
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        previous[signum] = signal.signal(signum, on_signal)
-    try:
+    with stop_on_signals() as stop:
         node = CameraNode(options)
         try:
             node.begin()
             stop.wait(options.duration_s)
         finally:
             node.close()
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
     return 0
 
 
@@ -587,14 +574,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """``python -m cavs_tasks.nodes.camera_node [options]``."""
     from cavs_tasks.nodes.commands import add_camera_node_arguments
 
-    parser = argparse.ArgumentParser(prog="cavs-tasks camera-node", description=SUMMARY)
-    add_camera_node_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run_camera_node(options_from_args(args))
-    except CavsError as exc:
-        print(f"cavs-tasks camera-node: error: {exc}", file=sys.stderr)
-        return 2
+    return node_main(
+        "cavs-tasks camera-node",
+        SUMMARY,
+        add_camera_node_arguments,
+        lambda args: run_camera_node(options_from_args(args)),
+        argv,
+    )
 
 
 if __name__ == "__main__":

@@ -55,15 +55,12 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
-import signal
 import sys
 import threading
 import time
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from types import FrameType
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -93,6 +90,7 @@ from cavs_tasks.drivers.sim import ArmLimits, CameraSettings, GripperSettings, S
 from cavs_tasks.drivers.sim.calibration import sim_calibration
 from cavs_tasks.errors import CavsError
 from cavs_tasks.kinematics import UR5, forward_pose, inverse, nearest, unwrap_near
+from cavs_tasks.nodes.process import node_main, stop_on_signals
 from cavs_tasks.perception.detector import RedAreaDetector
 from cavs_tasks.task.goals import GOALS
 from cavs_tasks.task.scene import load_scene
@@ -508,21 +506,12 @@ def options_from_args(args: argparse.Namespace) -> SimNodeOptions:
 
 def run_sim_node(options: SimNodeOptions) -> int:
     """Run sim-node until SIGINT or SIGTERM (or the duration); 0 on a clean end."""
-    stop = threading.Event()
-
-    def on_signal(signum: int, frame: FrameType | None) -> None:
-        stop.set()
-
-    previous: dict[signal.Signals, Any] = {}
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        previous[signum] = signal.signal(signum, on_signal)
-    node = SimNode(options)
-    try:
-        node.run(stop)
-    finally:
-        node.close()
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
+    with stop_on_signals() as stop:
+        node = SimNode(options)
+        try:
+            node.run(stop)
+        finally:
+            node.close()
     return 0
 
 
@@ -530,14 +519,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """``python -m cavs_tasks.nodes.sim_node [options]``."""
     from cavs_tasks.nodes.commands import add_sim_node_arguments
 
-    parser = argparse.ArgumentParser(prog="cavs-tasks sim-node", description=SUMMARY)
-    add_sim_node_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run_sim_node(options_from_args(args))
-    except CavsError as exc:
-        print(f"cavs-tasks sim-node: error: {exc}", file=sys.stderr)
-        return 2
+    return node_main(
+        "cavs-tasks sim-node",
+        SUMMARY,
+        add_sim_node_arguments,
+        lambda args: run_sim_node(options_from_args(args)),
+        argv,
+    )
 
 
 if __name__ == "__main__":
