@@ -11,21 +11,24 @@ from __future__ import annotations
 
 __all__ = ["MSGDEFS"]
 
+_SEP = "=" * 80 + "\n"
+_HEADER_DEPS = (
+    _SEP
+    + "MSG: std_msgs/Header\n"
+    + "builtin_interfaces/Time stamp\n"
+    + "string frame_id\n"
+    + _SEP
+    + "MSG: builtin_interfaces/Time\n"
+    + "int32 sec\n"
+    + "uint32 nanosec\n"
+)
+"""The definitions a message with a ``std_msgs/Header`` carries after its own."""
+
 MSGDEFS: dict[str, str] = {
     "std_msgs/String": ("string data\n"),
     "std_msgs/Float64": ("float64 data\n"),
     "sensor_msgs/CompressedImage": (
-        "std_msgs/Header header\n"
-        "string format\n"
-        "uint8[] data\n"
-        "================================================================================\n"
-        "MSG: std_msgs/Header\n"
-        "builtin_interfaces/Time stamp\n"
-        "string frame_id\n"
-        "================================================================================\n"
-        "MSG: builtin_interfaces/Time\n"
-        "int32 sec\n"
-        "uint32 nanosec\n"
+        "std_msgs/Header header\nstring format\nuint8[] data\n" + _HEADER_DEPS
     ),
     "sensor_msgs/Image": (
         "std_msgs/Header header\n"
@@ -34,43 +37,20 @@ MSGDEFS: dict[str, str] = {
         "string encoding\n"
         "uint8 is_bigendian\n"
         "uint32 step\n"
-        "uint8[] data\n"
-        "================================================================================\n"
-        "MSG: std_msgs/Header\n"
-        "builtin_interfaces/Time stamp\n"
-        "string frame_id\n"
-        "================================================================================\n"
-        "MSG: builtin_interfaces/Time\n"
-        "int32 sec\n"
-        "uint32 nanosec\n"
+        "uint8[] data\n" + _HEADER_DEPS
     ),
     "sensor_msgs/JointState": (
         "std_msgs/Header header\n"
         "string[] name\n"
         "float64[] position\n"
         "float64[] velocity\n"
-        "float64[] effort\n"
-        "================================================================================\n"
-        "MSG: std_msgs/Header\n"
-        "builtin_interfaces/Time stamp\n"
-        "string frame_id\n"
-        "================================================================================\n"
-        "MSG: builtin_interfaces/Time\n"
-        "int32 sec\n"
-        "uint32 nanosec\n"
+        "float64[] effort\n" + _HEADER_DEPS
     ),
     "geometry_msgs/PoseStamped": (
         "std_msgs/Header header\n"
         "Pose pose\n"
-        "================================================================================\n"
-        "MSG: std_msgs/Header\n"
-        "builtin_interfaces/Time stamp\n"
-        "string frame_id\n"
-        "================================================================================\n"
-        "MSG: builtin_interfaces/Time\n"
-        "int32 sec\n"
-        "uint32 nanosec\n"
-        "================================================================================\n"
+        + _HEADER_DEPS
+        + "================================================================================\n"
         "MSG: geometry_msgs/Pose\n"
         "Point position\n"
         "Quaternion orientation\n"
@@ -89,15 +69,8 @@ MSGDEFS: dict[str, str] = {
     "geometry_msgs/WrenchStamped": (
         "std_msgs/Header header\n"
         "Wrench wrench\n"
-        "================================================================================\n"
-        "MSG: std_msgs/Header\n"
-        "builtin_interfaces/Time stamp\n"
-        "string frame_id\n"
-        "================================================================================\n"
-        "MSG: builtin_interfaces/Time\n"
-        "int32 sec\n"
-        "uint32 nanosec\n"
-        "================================================================================\n"
+        + _HEADER_DEPS
+        + "================================================================================\n"
         "MSG: geometry_msgs/Wrench\n"
         "Vector3 force\n"
         "Vector3 torque\n"
@@ -147,15 +120,8 @@ MSGDEFS: dict[str, str] = {
         "string mesh_resource\n"
         "MeshFile mesh_file\n"
         "bool mesh_use_embedded_materials\n"
-        "================================================================================\n"
-        "MSG: std_msgs/Header\n"
-        "builtin_interfaces/Time stamp\n"
-        "string frame_id\n"
-        "================================================================================\n"
-        "MSG: builtin_interfaces/Time\n"
-        "int32 sec\n"
-        "uint32 nanosec\n"
-        "================================================================================\n"
+        + _HEADER_DEPS
+        + "================================================================================\n"
         "MSG: geometry_msgs/Pose\n"
         "Point position\n"
         "Quaternion orientation\n"
@@ -202,15 +168,8 @@ MSGDEFS: dict[str, str] = {
     "diagnostic_msgs/DiagnosticArray": (
         "std_msgs/Header header\n"
         "DiagnosticStatus[] status\n"
-        "================================================================================\n"
-        "MSG: std_msgs/Header\n"
-        "builtin_interfaces/Time stamp\n"
-        "string frame_id\n"
-        "================================================================================\n"
-        "MSG: builtin_interfaces/Time\n"
-        "int32 sec\n"
-        "uint32 nanosec\n"
-        "================================================================================\n"
+        + _HEADER_DEPS
+        + "================================================================================\n"
         "MSG: diagnostic_msgs/DiagnosticStatus\n"
         "byte OK=0\n"
         "byte WARN=1\n"
