@@ -1,69 +1,26 @@
 """A user's own leaf gets scene checks and pre-flight with no change to the loader or pre-flight.
 
-Written as a user would (README, "Testing your trees"): a leaf that squeezes both fingers to
-a position and then moves to a named pose, declaring which port names the scene
-(``SCENE_REFS``) and what it would command outside the limits (``limit_problems``).
+The leaf is ``squeeze_leaf.SqueezeAt``, written as a user would (README, "Your own leaf"):
+it squeezes both fingers to a position at a named pose, declaring which port names the
+scene (``SCENE_REFS``) and what it would command outside the limits (``limit_problems``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import pytest
 from py_trees.common import Status
 from py_trees.composites import Sequence
-from py_trees.ports import PortInformation
+from squeeze_leaf import SqueezeAt
 
 from cavs_tasks.behaviours import MoveTo
-from cavs_tasks.behaviours.base import (
-    CavsBehaviour,
-    Limits,
-    PortCheck,
-    inputs,
-    number_check,
-    ports,
-)
-from cavs_tasks.drivers.base import FINGERS, FingerLimits, Robot
+from cavs_tasks.drivers.base import FINGERS, FingerLimits
 from cavs_tasks.errors import ConfigError, SafetyLimitError
 from cavs_tasks.task.plan import Planner
 from cavs_tasks.testing import make_robot, tick_until
 from cavs_tasks.trees import check_scene_names, preflight
-
-
-class SqueezeAt(CavsBehaviour):
-    """Close both fingers to ``position`` (m) while at the scene pose ``at``."""
-
-    PORTS = inputs(
-        position=(
-            PortInformation(float, required=False, default_value=0.003),
-            number_check(-1.0, 1.0, unit="m"),
-        ),
-        at=(
-            PortInformation(str, required=False, default_value="home"),
-            PortCheck("a pose name", str),
-        ),
-    )
-    OUTPUT_PORTS = ports()
-    SCENE_REFS: ClassVar[Mapping[str, str]] = {"at": "pose"}
-
-    def bind(self, kwargs: Mapping[str, Any]) -> None:
-        self._robot: Robot = kwargs["robot"]
-
-    def limit_problems(self, limits: Limits) -> list[str]:
-        position = self.read_inputs()["position"]
-        return [
-            f"{f.value} finger to {position} m, outside its travel"
-            for f in FINGERS
-            if not limits.fingers[f].contains(position)
-        ]
-
-    def begin(self) -> None:
-        position = self.read_inputs()["position"]
-        self._robot.gripper.command_positions(dict.fromkeys(FINGERS, position))
-
-    def poll(self) -> Status:
-        return Status.SUCCESS
 
 
 def test_the_users_leaf_runs(planner: Planner) -> None:

@@ -1,7 +1,7 @@
 """A user's own leaf named in BT XML: registered in Python, by ``--leaves``, or as a plugin.
 
-The leaf is written as a user would (README, "Your own leaf"), outside the
-package; once registered, the loader checks its ports and scene names with
+The leaf (``squeeze_leaf.SqueezeAt``) is written as a user would (README, "Your own
+leaf"), outside the package; once registered, the loader checks its ports and scene names with
 the file and line, pre-flight asks it for its limits, and the Groot2 palette
 lists it. Nothing of the loader is edited.
 """
@@ -9,61 +9,25 @@ lists it. Nothing of the loader is edited.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator
 from importlib.metadata import EntryPoint
 from pathlib import Path
-from typing import Any, ClassVar
 
 import pytest
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 from py_trees.trees import setup
+from squeeze_leaf import SqueezeAt
 
 from cavs_tasks.behaviours import MoveTo
-from cavs_tasks.behaviours.base import CavsBehaviour, Limits, PortCheck, inputs, number_check
+from cavs_tasks.behaviours.base import CavsBehaviour
 from cavs_tasks.cli import main
-from cavs_tasks.drivers.base import FINGERS, FingerLimits, Robot
+from cavs_tasks.drivers.base import FINGERS, FingerLimits
 from cavs_tasks.errors import ConfigError, SafetyLimitError, TreeLoadError
 from cavs_tasks.task.plan import Planner
 from cavs_tasks.testing import make_robot, tick_until
 from cavs_tasks.trees import load_tree, preflight, user_leaves
 from cavs_tasks.trees.groot import tree_nodes_model
-
-
-class PressTo(CavsBehaviour):
-    """Close both fingers to ``position`` (m) while at the scene pose ``at``."""
-
-    PORTS = inputs(
-        position=(
-            PortInformation(float, required=False, default_value=0.003, description="m"),
-            number_check(-1.0, 1.0, unit="m"),
-        ),
-        at=(
-            PortInformation(str, required=False, default_value="home", description="a pose"),
-            PortCheck("a pose name", str),
-        ),
-    )
-    SCENE_REFS: ClassVar[Mapping[str, str]] = {"at": "pose"}
-
-    def bind(self, kwargs: Mapping[str, Any]) -> None:
-        self._robot: Robot = kwargs["robot"]
-
-    def limit_problems(self, limits: Limits) -> list[str]:
-        position = self.read_inputs()["position"]
-        return [
-            f"{f.value} finger to {position} m, outside its travel"
-            for f in FINGERS
-            if not limits.fingers[f].contains(position)
-        ]
-
-    def begin(self) -> None:
-        self._robot.gripper.command_positions(
-            dict.fromkeys(FINGERS, self.read_inputs()["position"])
-        )
-
-    def poll(self) -> Status:
-        return Status.SUCCESS
-
 
 LEAF_FILE = '''
 from py_trees.common import Status
@@ -105,27 +69,27 @@ def empty_registry(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
 
 def test_an_unregistered_leaf_is_an_unknown_node() -> None:
     with pytest.raises(TreeLoadError) as info:
-        load_tree(_xml('      <PressTo position="0.002"/>'))
-    assert info.value.line == 4 and "PressTo" in str(info.value)
+        load_tree(_xml('      <SqueezeAt position="0.002"/>'))
+    assert info.value.line == 4 and "SqueezeAt" in str(info.value)
 
 
 def test_a_registered_leaf_loads_runs_and_is_preflighted(planner: Planner) -> None:
-    assert user_leaves.register_leaf(PressTo) == "PressTo"
+    assert user_leaves.register_leaf(SqueezeAt) == "SqueezeAt"
     root = load_tree(
-        _xml('      <MoveTo target="home"/>\n      <PressTo position="0.002"/>'), planner
+        _xml('      <MoveTo target="home"/>\n      <SqueezeAt position="0.002"/>'), planner
     )
     robot = make_robot()
     setup(root, **robot.setup_kwargs(planner))
     tick_until(root, Status.SUCCESS, 200, clock=robot.clock, dt=1 / 30)
     assert robot.gripper.positions() == dict.fromkeys(FINGERS, 0.002)
     narrow = make_robot(finger_limits=dict.fromkeys(FINGERS, FingerLimits(0.001, 0.015)))
-    tight = load_tree(_xml('      <PressTo position="0.0005"/>'), planner)
+    tight = load_tree(_xml('      <SqueezeAt position="0.0005"/>'), planner)
     with pytest.raises(SafetyLimitError, match="outside its travel"):
         preflight(tight, planner, narrow)
 
 
 def test_its_ports_and_scene_names_are_checked_at_load_with_the_line(planner: Planner) -> None:
-    user_leaves.register_leaf(PressTo, "Press")
+    user_leaves.register_leaf(SqueezeAt, "Press")
     with pytest.raises(TreeLoadError) as bad_value:
         load_tree(_xml('      <Press position="2.5"/>'), planner)
     assert bad_value.value.line == 4 and "position" in str(bad_value.value)
@@ -137,7 +101,7 @@ def test_its_ports_and_scene_names_are_checked_at_load_with_the_line(planner: Pl
 
 
 def test_the_palette_lists_it_under_its_tag() -> None:
-    user_leaves.register_leaf(PressTo, "Press")
+    user_leaves.register_leaf(SqueezeAt, "Press")
     palette = tree_nodes_model()
     assert '<Action ID="Press">' in palette
     assert '<input_port name="at" type="std::string" default="home">a pose</input_port>' in palette
@@ -147,8 +111,8 @@ def test_the_palette_lists_it_under_its_tag() -> None:
     ("cls", "tag", "field"),
     [
         (MoveTo, "MoveTo", "MoveTo.tag"),  # the library's own name
-        (PressTo, "Sequence", "PressTo.tag"),  # BT.CPP's
-        (PressTo, "Sub-Tree", "PressTo.tag"),  # not an XML name
+        (SqueezeAt, "Sequence", "SqueezeAt.tag"),  # BT.CPP's
+        (SqueezeAt, "Sub-Tree", "SqueezeAt.tag"),  # not an XML name
         (dict, None, "leaf"),  # not a leaf
     ],
 )
@@ -161,14 +125,14 @@ def test_a_tag_that_is_taken_or_not_a_leaf_is_refused(
 
 
 def test_another_class_under_a_taken_tag_is_refused_the_same_again_is_not() -> None:
-    user_leaves.register_leaf(PressTo)
-    user_leaves.register_leaf(PressTo)
+    user_leaves.register_leaf(SqueezeAt)
+    user_leaves.register_leaf(SqueezeAt)
 
-    class PressTo2(PressTo):
+    class SqueezeAt2(SqueezeAt):
         pass
 
-    with pytest.raises(ConfigError, match="PressTo has it"):
-        user_leaves.register_leaf(PressTo2, "PressTo")
+    with pytest.raises(ConfigError, match="SqueezeAt has it"):
+        user_leaves.register_leaf(SqueezeAt2, "SqueezeAt")
 
 
 def test_a_leaf_declaring_its_ports_twice_is_refused() -> None:
@@ -200,12 +164,12 @@ def test_an_installed_plugin_is_loaded_when_a_tree_is(
     monkeypatch.syspath_prepend(str(tmp_path))
     points = [
         EntryPoint("lab", "lab_plugin", user_leaves.ENTRY_POINT_GROUP),
-        EntryPoint("Press", f"{__name__}:PressTo", user_leaves.ENTRY_POINT_GROUP),
+        EntryPoint("Press", "squeeze_leaf:SqueezeAt", user_leaves.ENTRY_POINT_GROUP),
     ]
     monkeypatch.setattr(user_leaves, "entry_points", lambda group: points)
     monkeypatch.setattr(user_leaves, "_PLUGINS_LOADED", False)
     root = load_tree(_xml('      <Drone pitch="440"/>\n      <Press/>'))
-    assert {type(n).__name__ for n in root.iterate()} == {"Sequence", "Drone", "PressTo"}
+    assert {type(n).__name__ for n in root.iterate()} == {"Sequence", "Drone", "SqueezeAt"}
 
 
 def test_a_broken_plugin_is_named(monkeypatch: pytest.MonkeyPatch) -> None:
