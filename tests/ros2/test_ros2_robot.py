@@ -666,10 +666,23 @@ def test_the_wrist_wrench_is_read_and_a_stale_one_refused(make_backend: Any, pee
     assert wait_for(sent, 10.0, poll_s=0.05)
     got = wrench.latest()
     assert got is not None and got.force == (1.25, -0.5, 0.0) and got.torque == (0.0, 0.0, 0.01)
-    time.sleep(0.4)  # the sensor falls silent: older than its 0.3 s limit
+    # Late but arriving: a reading stamped 0.5 s ago (over the 0.3 s silence limit,
+    # under the 1 s age limit) is a true past reading, and is read.
+    late = reading._replace(force=(2.0, 0.0, 0.0))
+
+    def late_sent() -> bool:
+        pub.publish(wrench_to_msg(late._replace(stamp=time.time() - 0.5), config.base_frame))
+        newest = wrench.latest()
+        return newest is not None and newest.force == (2.0, 0.0, 0.0)
+
+    assert wait_for(late_sent, 10.0, poll_s=0.05)
+    time.sleep(0.4)  # the sensor falls silent: nothing arrived for over its 0.3 s limit
     with pytest.raises(StaleDataError, match=config.topics.wrench) as info:
         wrench.latest()
-    assert "s old" in str(info.value)
+    assert "none for" in str(info.value)
+    # Arriving, but backed up: the newest reading over the 1 s age limit is refused.
+    pub.publish(wrench_to_msg(late._replace(stamp=time.time() - 1.5), config.base_frame))
+    assert wait_for(lambda: "s old" in _refusal(wrench), 5.0)
     bad = WrenchStamped()
     bad.wrench.force.x = math.nan
     before = backend.wrench.bad_messages if backend.wrench is not None else 0
@@ -677,6 +690,15 @@ def test_the_wrist_wrench_is_read_and_a_stale_one_refused(make_backend: Any, pee
     assert wait_for(
         lambda: backend.wrench is not None and backend.wrench.bad_messages > before, 5.0
     )
+
+
+def _refusal(wrench: Any) -> str:
+    """Why ``wrench.latest()`` refuses ("" if it does not)."""
+    try:
+        wrench.latest()
+    except StaleDataError as exc:
+        return str(exc)
+    return ""
 
 
 def test_a_robot_without_a_wrist_sensor_has_no_wrench(make_backend: Any) -> None:

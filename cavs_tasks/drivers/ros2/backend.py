@@ -134,6 +134,7 @@ class Ros2Backend:
                 states,
                 config.wrench.rate_hz,
                 config.wrench.stale_after_s,
+                config.wrench.max_age_s,
             )
             if config.wrench.enabled
             else None

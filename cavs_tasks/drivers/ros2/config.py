@@ -272,11 +272,12 @@ class GripperJoints:
 
 @dataclass(frozen=True)
 class WrenchSettings:
-    """The wrist force/torque sensor: whether there is one, its rate (Hz) and stale limit (s)."""
+    """The wrist force/torque sensor: whether there is one, its rate (Hz) and stale limits (s)."""
 
     enabled: bool
     rate_hz: float
     stale_after_s: float
+    max_age_s: float
 
 
 @dataclass(frozen=True)
@@ -536,6 +537,7 @@ def _parse(data: Mapping[str, Any], base_dir: Path) -> Ros2Config:
             enabled=wrench.flag("enabled"),
             rate_hz=wrench.number("rate_hz", 0.0, 10000.0),
             stale_after_s=wrench.number("stale_after_s", 0.0, 10.0),
+            max_age_s=wrench.number("max_age_s", 0.0, 60.0),
         ),
         reporting=ReportingSettings(
             status_rate_hz=reporting.number("status_rate_hz", 0.0, 1000.0),

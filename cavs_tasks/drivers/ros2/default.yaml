@@ -92,8 +92,12 @@ wrench:                        # the wrist force/torque sensor (ur_robot_driver'
                                # (leaves that pull or tug then fail at setup, naming it)
   rate_hz: 50.0                # nominal rate: sim-node publishes it with its states (50 Hz);
                                # an e-series UR publishes 500 Hz
-  stale_after_s: 0.1           # a reading older than this (run clock) is refused: five periods
-                               # at 50 Hz; not in the paper
+  stale_after_s: 0.2           # no reading arrived for this long (run clock): the sensor is
+                               # stale and a read is refused. The fingertip cameras' limit
+                               # (drivers.base.STALE_AFTER_S), ten periods at 50 Hz; 0.1 s was
+                               # too tight: a reading 0.11 s old stopped a run over DDS under load
+  max_age_s: 1.0               # the newest reading older than this: refused (a backed-up
+                               # stream), as the friction loop's max_age_s
 
 gripper:
   joint_names: {left: gripper_left_finger_joint, right: gripper_right_finger_joint}

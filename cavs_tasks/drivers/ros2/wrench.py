@@ -4,9 +4,13 @@ ur_robot_driver's ``force_torque_sensor_broadcaster`` publishes the TCP wrench
 on ``/force_torque_sensor_broadcaster/wrench`` (500 Hz on an e-series UR);
 sim-node publishes its simulated sensor there too. The reading is taken as
 given, in the frame the message names (the base frame on the robot, as
-:class:`~cavs_tasks.drivers.base.Wrench` asks). A reading older than
-``stale_after_s`` on the run's clock is refused, naming the topic and its
-age: a leaf that pulls or tugs fails safely instead of acting on an old pull.
+:class:`~cavs_tasks.drivers.base.Wrench` asks). As for the cameras (the
+friction loop's rule), late is not silent: the sensor is stale, and a read
+is refused naming the topic, only when no reading has *arrived* for
+``stale_after_s`` on the run's clock, or when the newest one is older than
+``max_age_s``; a leaf that pulls or tugs then fails safely instead of acting
+on an old pull. Readings that keep arriving a little late are true past
+readings, and the leaves count them by their stamps.
 """
 
 from __future__ import annotations
@@ -31,7 +35,8 @@ class Ros2Wrench:
         topic: The wrench topic.
         qos: QoS of the subscription.
         rate_hz: The sensor's nominal rate, Hz.
-        stale_after_s: A newer reading than this is required, s.
+        stale_after_s: Longest time without a new reading, s (run clock).
+        max_age_s: Oldest a newest reading may be, s.
     """
 
     def __init__(
@@ -42,13 +47,15 @@ class Ros2Wrench:
         qos: QoSProfile,
         rate_hz: float,
         stale_after_s: float,
+        max_age_s: float,
     ) -> None:
         self.topic = topic
         self._clock = clock
         self._rate_hz = rate_hz
         self.stale_after_s = stale_after_s
-        self.reading: Latest[Wrench] = Latest()
-        """The newest reading."""
+        self.max_age_s = max_age_s
+        self.reading: Latest[tuple[Wrench, float]] = Latest()
+        """The newest reading, with its arrival time on the run's clock (s)."""
         self.bad_messages = 0
         session.node.create_subscription(
             WrenchStamped, topic, session.guard(topic, self._on_wrench), qos
@@ -56,7 +63,7 @@ class Ros2Wrench:
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         try:
-            self.reading.put(wrench_from_msg(msg))
+            self.reading.put((wrench_from_msg(msg), self._clock.now()))
         except DriverError:
             self.bad_messages += 1
 
@@ -69,17 +76,25 @@ class Ros2Wrench:
         """The newest reading, or None before the first.
 
         Raises:
-            StaleDataError: If the newest reading is older than ``stale_after_s``
-                on the run's clock (the sensor or its driver stopped).
+            StaleDataError: If no reading has arrived for ``stale_after_s`` (the
+                sensor or its driver stopped), or the newest is older than
+                ``max_age_s`` (the stream is backed up), on the run's clock.
         """
-        wrench = self.reading.get()
-        if wrench is None:
+        newest = self.reading.get()
+        if newest is None:
             return None
-        age = self._clock.now() - wrench.stamp
-        if age > self.stale_after_s:
+        wrench, arrived = newest
+        now = self._clock.now()
+        if now - arrived > self.stale_after_s:
             raise StaleDataError(
                 self.topic,
-                f"a wrench reading newer than {self.stale_after_s:g} s",
-                f"{age:.2f} s old",
+                f"a wrench reading within {self.stale_after_s:g} s",
+                f"none for {now - arrived:.2f} s",
+            )
+        if now - wrench.stamp > self.max_age_s:
+            raise StaleDataError(
+                self.topic,
+                f"a wrench reading newer than {self.max_age_s:g} s",
+                f"{now - wrench.stamp:.2f} s old",
             )
         return wrench
