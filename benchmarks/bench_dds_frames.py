@@ -71,6 +71,7 @@ class Config:
 SHM_SEGMENT_PROFILE = Path(__file__).resolve().parent / "dds" / "profiles" / "shm_large_segment.xml"
 _SHM_SEGMENT_ENV = {"FASTRTPS_DEFAULT_PROFILES_FILE": str(SHM_SEGMENT_PROFILE)}
 _SHIPPED_ENV = fastdds_environment(DEFAULT_PROFILE)
+_TWO_HOST_ENV = fastdds_environment("large_data")
 
 CONFIGS: tuple[Config, ...] = (
     Config("baseline", "Fast DDS defaults, sensor-data QoS (best effort)", "image", "sensor_data"),
@@ -83,27 +84,34 @@ CONFIGS: tuple[Config, ...] = (
         _SHM_SEGMENT_ENV,
     ),
     Config(
-        "large_data_be",
-        f"shipped {DEFAULT_PROFILE}.xml, best effort keep-last-1",
+        "local_shm_be",
+        f"shipped {DEFAULT_PROFILE}.xml (the default), best effort keep-last-1",
         "image",
         "sensor_data",
         _SHIPPED_ENV,
     ),
     Config(
-        "large_data",
-        f"shipped {DEFAULT_PROFILE}.xml, reliable keep-last-1",
+        "local_shm",
+        f"shipped {DEFAULT_PROFILE}.xml (the default), reliable keep-last-1",
         "image",
         "reliable",
         _SHIPPED_ENV,
     ),
     Config(
-        "large_data_cdr",
+        "local_shm_cdr",
         f"shipped {DEFAULT_PROFILE}.xml, reliable keep-last-1, CDR bytes both sides "
         "(image_to_cdr, raw subscription + image_from_cdr)",
         "image",
         "reliable",
         _SHIPPED_ENV,
         raw=True,
+    ),
+    Config(
+        "large_data",
+        "shipped large_data.xml (two hosts: adds TCP), reliable keep-last-1",
+        "image",
+        "reliable",
+        _TWO_HOST_ENV,
     ),
     Config(
         "camera_r_img",

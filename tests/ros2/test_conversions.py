@@ -436,22 +436,67 @@ def test_unknown_qos_name_lists_the_valid_ones() -> None:
         qos_profile("reliable", depth=0)
 
 
-def test_the_shipped_profile_selects_large_data_without_fragmenting_a_frame() -> None:
-    assert DEFAULT_PROFILE in profile_names()
-    path = profile_path()
+@pytest.mark.parametrize(
+    ("name", "transports"), [("local_shm", "SHM"), ("large_data", "LARGE_DATA")]
+)
+def test_the_shipped_profiles_send_a_frame_unfragmented(name: str, transports: str) -> None:
     ns = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
-    root = ET.parse(path).getroot()
+    root = ET.parse(profile_path(name)).getroot()
     participant = root.find("f:profiles/f:participant[@is_default_profile='true']", ns)
     assert participant is not None
-    transports = participant.find("f:rtps/f:builtinTransports", ns)
-    assert transports is not None and transports.text == "LARGE_DATA"
-    assert transports.get("max_msg_size", "").endswith("MB")
-    assert int(transports.get("max_msg_size", "0MB")[:-2]) * 1_000_000 > 640 * 480 * 3
+    builtin = participant.find("f:rtps/f:builtinTransports", ns)
+    assert builtin is not None and builtin.text == transports
+    assert builtin.get("max_msg_size", "").endswith("MB")
+    assert int(builtin.get("max_msg_size", "0MB")[:-2]) * 1_000_000 > 640 * 480 * 3
+
+
+def test_the_default_profile_is_shared_memory_only_with_no_tcp() -> None:
+    # Fast DDS 2.14.5's TCP channels can hang a participant's deletion (issue 9).
+    assert DEFAULT_PROFILE == "local_shm"
+    assert set(profile_names()) == {"local_shm", "large_data"}
+    path = profile_path()
     env = fastdds_environment()
     assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(path)
     assert env["RMW_IMPLEMENTATION"] == "rmw_fastrtps_cpp"
     with pytest.raises(ConfigError, match="fastdds_profile"):
         profile_path("no_such_profile")
+
+
+#: Run in a fresh process (Fast DDS reads its profile once per process): a session with the
+#: profile named in argv[1], then the names of the process's threads, one per line.
+_THREAD_NAMES_SCRIPT = """
+import os, sys
+from cavs_tasks.drivers.ros2.node import RosSession
+session = RosSession("cavs_test_profile", sys.argv[1])
+task = f"/proc/{os.getpid()}/task"
+for tid in os.listdir(task):
+    with open(f"{task}/{tid}/comm") as f:
+        print(f.read().strip())
+session.close()
+os._exit(0)
+"""
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize(("name", "tcp"), [("local_shm", False), ("large_data", True)])
+def test_only_the_two_host_profile_opens_tcp(
+    name: str, tcp: bool, ros_domain_id: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Fast DDS names its transport threads dds.tcp*, dds.shm*, dds.udp*."""
+    import subprocess
+    import sys
+
+    for var in ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE"):
+        monkeypatch.delenv(var, raising=False)
+    out = subprocess.run(
+        [sys.executable, "-c", _THREAD_NAMES_SCRIPT, name],
+        capture_output=True,
+        text=True,
+        timeout=45,
+        check=True,
+    ).stdout.split()
+    assert any(t.startswith("dds.shm") for t in out), out
+    assert any(t.startswith("dds.tcp") for t in out) is tcp, out
 
 
 # --- through real publishers and subscriptions ---------------------------------------------

@@ -9,9 +9,11 @@ schema_version: 1
 node_name: cavs_tasks          # the backend's node (sim-node's is cavs_sim)
 base_frame: base               # ur_robot_driver's "base": the controller's base frame, in which
                                # the UR DH table (and so the IK) is written
-fastdds_profile: large_data    # a Fast DDS XML profile shipped in drivers/ros2/profiles, applied
+fastdds_profile: local_shm     # a Fast DDS XML profile shipped in drivers/ros2/profiles, applied
                                # before the process's first participant unless the environment
-                               # already names one; null: leave the middleware as configured
+                               # already names one; null: leave the middleware as configured.
+                               # local_shm: one host, shared memory only; large_data: adds TCP
+                               # for other hosts (its XML says when its teardown can hang)
 startup_timeout_s: 10.0        # wait this long for the first frame of each camera and the first
                                # joint states (not in the paper: a few seconds of DDS discovery)
 
@@ -53,7 +55,7 @@ services:                      # std_srvs/Trigger
   wait_for_start: false        # true: a run begins only once /cavs_tasks/start is called
 
 qos:                           # keep-last profiles of drivers/ros2/qos.py
-  images: reliable             # with the shipped large_data profile, reliable keep-last-1 loses
+  images: reliable             # with the shipped local_shm profile, reliable keep-last-1 loses
                                # no frame (benchmarks/bench_dds_frames.py, README)
   states: reliable             # joint states and TCP pose (the UR driver publishes reliable)
   commands: reliable           # ros2_control's command subscribers are reliable

@@ -23,9 +23,11 @@ __all__ = [
 #: The folder holding the shipped ``*.xml`` profiles.
 PROFILES_DIR = Path(__file__).resolve().parent
 
-#: The profile the ROS 2 backend selects unless configured otherwise: unfragmented shared memory
-#: with a segment large enough for 640x480 bgr8 frames (see the README's figures).
-DEFAULT_PROFILE = "large_data"
+#: The profile the ROS 2 backend selects unless configured otherwise: shared memory only, for
+#: nodes on one host, unfragmented, with a segment large enough for 640x480 bgr8 frames (see
+#: the README's figures). ``large_data`` adds TCP for nodes on other hosts; its XML says why it
+#: is not the default (a teardown hang of Fast DDS 2.14.5's TCP transport, issue 9).
+DEFAULT_PROFILE = "local_shm"
 
 
 def profile_names() -> tuple[str, ...]:
