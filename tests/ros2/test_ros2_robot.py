@@ -20,6 +20,7 @@ import pytest
 pytest.importorskip("rclpy")
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.exceptions import InvalidHandle
 from ros2_helpers import (
     FakeRobot,
     call_trigger,
@@ -706,20 +707,18 @@ def test_a_robot_without_a_wrist_sensor_has_no_wrench(make_backend: Any) -> None
     assert backend.robot.wrench is None
 
 
-def test_close_never_enters_rclpy_node_destruction(
-    make_backend: Any, monkeypatch: pytest.MonkeyPatch
+def test_close_destroys_the_node_promptly_while_a_peer_is_alive(
+    make_backend: Any, peer: Any
 ) -> None:
-    # Issue 9's stress saw Node.destroy_node wait for ever, holding the GIL, after the
-    # executor had stopped: close() stops the executor and the context and leaves the
-    # node to the process, so it returns whatever rclpy would do there.
-    backend, _ = make_backend()
-
-    def hang() -> None:
-        raise AssertionError("close() must not destroy the node")
-
-    monkeypatch.setattr(backend.session.node, "destroy_node", hang)
+    # Issue 9: under the old default profile (TCP) deleting a participant with a live,
+    # connected peer could wait for ever. close() destroys the node now, deterministically.
+    backend, config = make_backend()
+    commands = record(peer, Float64MultiArray, config.topics.finger_commands)
+    assert wait_for(lambda: connected(backend, config.topics.finger_commands, commands), 10.0)
     start = time.monotonic()
     backend.close()
     assert time.monotonic() - start < 4.0
     assert not backend.session.context.ok()  # nothing more is sent or received
     assert not backend.session.spinning
+    with pytest.raises(InvalidHandle):
+        backend.session.node.get_topic_names_and_types()

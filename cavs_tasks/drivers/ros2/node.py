@@ -180,20 +180,22 @@ class RosSession:
         return guarded
 
     def close(self) -> None:
-        """Stop the executor and shut the context down, so nothing more is sent or received.
+        """Stop the executor, destroy the node and shut the context down.
 
-        Idempotent. The node itself is left to be reclaimed with the process:
-        rclpy's ``Node.destroy_node`` waits, spinning and holding the GIL, until
-        its handle is no longer in use, and in the stress runs of issue 9 it
-        never returned (twice in 43 end-to-end runs, and once in the suite's
-        start-up-timeout test) after the executor had stopped. No timeout can
-        bound a wait that holds the GIL, so close does not enter it.
+        Idempotent. Nothing more is sent or received, and the node's DDS
+        entities are gone when it returns, not whenever the garbage collector
+        reaches them. Destroying a node can delete the process's DDS
+        participant; under Fast DDS 2.14.5's TCP transport (the ``large_data``
+        profile) that deletion can wait for ever, holding the GIL, while a
+        connected peer is alive (issue 9; see ``profiles/local_shm.xml``). The
+        default profile has no TCP.
         """
         if self._closed:
             return
         self._closed = True
         self.executor.shutdown(timeout_sec=1.0)
         self._thread.join(timeout=2.0)
+        self.node.destroy_node()  # type: ignore[no-untyped-call]
         self.context.try_shutdown()
 
 
