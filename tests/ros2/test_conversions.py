@@ -463,40 +463,63 @@ def test_the_default_profile_is_shared_memory_only_with_no_tcp() -> None:
 
 
 #: Run in a fresh process (Fast DDS reads its profile once per process): a session with the
-#: profile named in argv[1], then the names of the process's threads, one per line.
-_THREAD_NAMES_SCRIPT = """
-import os, sys
+#: profile named in argv[1], then, as JSON, its threads' names and how many IP sockets it holds.
+_TRANSPORTS_SCRIPT = """
+import json, os, sys
 from cavs_tasks.drivers.ros2.node import RosSession
 session = RosSession("cavs_test_profile", sys.argv[1])
-task = f"/proc/{os.getpid()}/task"
-for tid in os.listdir(task):
-    with open(f"{task}/{tid}/comm") as f:
-        print(f.read().strip())
+proc = f"/proc/{os.getpid()}"
+threads = [open(f"{proc}/task/{t}/comm").read().strip() for t in os.listdir(f"{proc}/task")]
+inodes = set()
+for table in ("udp", "udp6", "tcp", "tcp6"):
+    with open(f"{proc}/net/{table}") as f:
+        inodes |= {line.split()[9] for line in f.readlines()[1:]}
+mine = set()
+for fd in os.listdir(f"{proc}/fd"):
+    try:
+        mine.add(os.readlink(f"{proc}/fd/{fd}"))
+    except OSError:  # the listing's own descriptor, closed since
+        pass
+ip = sum(f"socket:[{inode}]" in mine for inode in inodes)
+print(json.dumps({"threads": threads, "ip_sockets": ip}))
 session.close()
 os._exit(0)
 """
 
 
 @pytest.mark.timeout(60)
-@pytest.mark.parametrize(("name", "tcp"), [("local_shm", False), ("large_data", True)])
-def test_only_the_two_host_profile_opens_tcp(
-    name: str, tcp: bool, ros_domain_id: int, monkeypatch: pytest.MonkeyPatch
+@pytest.mark.parametrize(("name", "network"), [("local_shm", False), ("large_data", True)])
+def test_only_the_two_host_profile_reaches_the_network(
+    name: str, network: bool, ros_domain_id: int, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """Fast DDS names its transport threads dds.tcp*, dds.shm*, dds.udp*."""
+    """Fast DDS names its transport threads dds.tcp*, dds.shm*, dds.udp*.
+
+    With the default discovery range, the default profile opens no IP socket at all
+    (discovery too runs over shared memory), so no other host can reach it; the
+    two-host profile opens UDP and TCP. (A LOCALHOST range makes rmw add UDP sockets.)
+    """
+    import json
     import subprocess
     import sys
 
-    for var in ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE"):
+    for var in (
+        "FASTRTPS_DEFAULT_PROFILES_FILE",
+        "FASTDDS_DEFAULT_PROFILES_FILE",
+        "ROS_AUTOMATIC_DISCOVERY_RANGE",
+    ):
         monkeypatch.delenv(var, raising=False)
     out = subprocess.run(
-        [sys.executable, "-c", _THREAD_NAMES_SCRIPT, name],
+        [sys.executable, "-c", _TRANSPORTS_SCRIPT, name],
         capture_output=True,
         text=True,
         timeout=45,
         check=True,
-    ).stdout.split()
-    assert any(t.startswith("dds.shm") for t in out), out
-    assert any(t.startswith("dds.tcp") for t in out) is tcp, out
+    ).stdout
+    seen = json.loads(out.strip().splitlines()[-1])
+    threads = seen["threads"]
+    assert any(t.startswith("dds.shm") for t in threads), threads
+    assert any(t.startswith("dds.tcp") for t in threads) is network, threads
+    assert (seen["ip_sockets"] > 0) is network, seen
 
 
 # --- through real publishers and subscriptions ---------------------------------------------
