@@ -707,6 +707,18 @@ def test_a_robot_without_a_wrist_sensor_has_no_wrench(make_backend: Any) -> None
     assert backend.robot.wrench is None
 
 
+def test_a_process_that_exits_with_a_session_open_exits_cleanly() -> None:
+    # Without the atexit close, the interpreter tore rclpy down under the spinning
+    # executor thread and the process died of SIGSEGV or SIGABRT (seen both).
+    import subprocess
+    import sys
+
+    script = "from cavs_tasks.drivers.ros2.node import RosSession\nRosSession('cavs_test_exit')\n"
+    for _ in range(3):
+        done = subprocess.run([sys.executable, "-c", script], capture_output=True, timeout=45)
+        assert done.returncode == 0, done.stderr[-2000:]
+
+
 def test_close_destroys_the_node_promptly_while_a_peer_is_alive(
     make_backend: Any, peer: Any
 ) -> None:

@@ -23,11 +23,13 @@ step back is a restarted time source, which the clock follows, as ROS time does.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import math
 import os
 import threading
 import time
+import weakref
 from collections.abc import Callable
 from typing import Any, Generic, TypeVar
 
@@ -125,8 +127,23 @@ class Latest(Generic[T]):
             return time.monotonic() - self._arrived
 
 
+#: Sessions not yet closed. A process that exits with one open would tear rclpy
+#: down under its still-spinning executor thread at interpreter finalization, which
+#: crashes (SIGSEGV or SIGABRT, seen here); :func:`_close_open_sessions` closes them first.
+_OPEN_SESSIONS: weakref.WeakSet[RosSession] = weakref.WeakSet()
+
+
+@atexit.register
+def _close_open_sessions() -> None:
+    for session in list(_OPEN_SESSIONS):
+        session.close()
+
+
 class RosSession:
     """An rclpy context, one node and an executor spinning it in a daemon thread.
+
+    Close it with :meth:`close`; a session still open when the process exits is
+    closed then (``atexit``), before the interpreter tears rclpy down.
 
     The domain comes from ``ROS_DOMAIN_ID`` and discovery from
     ``ROS_AUTOMATIC_DISCOVERY_RANGE``, as for any ROS 2 process. rclpy's signal
@@ -154,6 +171,7 @@ class RosSession:
         )
         self._closed = False
         self._thread.start()
+        _OPEN_SESSIONS.add(self)
 
     def _spin(self) -> None:
         # Every callback is guarded; anything else ending the thread leaves the data to go
@@ -193,6 +211,7 @@ class RosSession:
         if self._closed:
             return
         self._closed = True
+        _OPEN_SESSIONS.discard(self)
         self.executor.shutdown(timeout_sec=1.0)
         self._thread.join(timeout=2.0)
         self.node.destroy_node()  # type: ignore[no-untyped-call]
