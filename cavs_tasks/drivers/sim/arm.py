@@ -16,6 +16,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable, Sequence
+from typing import Protocol
 
 from cavs_tasks.drivers.base import MotionState, MotionStatus, Pose, Workspace
 from cavs_tasks.drivers.sim.config import ArmLimits
@@ -29,6 +30,23 @@ Quat = tuple[float, float, float, float]
 
 #: Distance under which the TCP counts as at its waypoint, m.
 ARRIVAL_TOLERANCE_M = 1e-6
+
+
+class TimedPath(Protocol):
+    """A pose for every time since its start: a hand's motion of the arm (:meth:`SimArm.follow`)."""
+
+    @property
+    def duration_s(self) -> float:
+        """How long it lasts, s."""
+        ...
+
+    def pose_at(self, t: float) -> tuple[Vec3, Quat]:
+        """The pose (position m, quaternion x, y, z, w) ``t`` s after the start."""
+        ...
+
+    def vertices(self) -> list[Vec3]:
+        """The corners of the path, m (checked against the workspace before it starts)."""
+        ...
 
 
 def _angle(q0: Quat, q1: Quat) -> float:
@@ -66,6 +84,8 @@ class SimArm:
         self._v = 0.0
         self._status = MotionStatus(MotionState.IDLE)
         self._stopping = False
+        self._guided: TimedPath | None = None
+        self._guided_t = 0.0
 
     # -- Arm protocol -------------------------------------------------------------
 
@@ -92,8 +112,13 @@ class SimArm:
         """Start a straight-line motion to ``target`` at ``speed`` m/s."""
         self.move_along([target], speed)
 
-    def move_along(self, waypoints: Sequence[Pose], speed: float) -> None:
-        """Start a motion through ``waypoints``; refuses (and moves nothing) outside the limits."""
+    def check_motion(self, waypoints: Sequence[Pose], speed: float) -> None:
+        """Refuse a motion outside the limits, as :meth:`move_along` does; nothing moves.
+
+        Raises:
+            SafetyLimitError: For no waypoints, a speed outside (0, max] or a
+                waypoint outside the workspace (counted by the referee).
+        """
         if not waypoints:
             self._refuse(SafetyLimitError("waypoints", "at least one waypoint", []))
         if not (math.isfinite(speed) and 0.0 < speed <= self._limits.max_speed_m_s):
@@ -112,6 +137,10 @@ class SimArm:
                         wp.position,
                     )
                 )
+
+    def move_along(self, waypoints: Sequence[Pose], speed: float) -> None:
+        """Start a motion through ``waypoints``; refuses (and moves nothing) outside the limits."""
+        self.check_motion(waypoints, speed)
         self._path = [(wp.position, wp.orientation) for wp in waypoints]
         # _beyond[k]: path length from the k-th waypoint from the end to the last one.
         lengths = [math.dist(a.position, b.position) for a, b in itertools.pairwise(waypoints)]
@@ -119,6 +148,35 @@ class SimArm:
         self._seg_start = (self._p, self._q)
         self._speed = speed
         self._stopping = False
+        self._guided = None
+        self._status = MotionStatus(MotionState.RUNNING)
+
+    def follow(self, path: TimedPath) -> None:
+        """Start moving along ``path`` in time: the arm in freedrive, moved by a hand.
+
+        The TCP takes the path's pose at each step (a person's hand sets the
+        speed, not the arm's planner); ``status`` is RUNNING until the path
+        ends (SUCCEEDED), :meth:`cancel` (the hand stops where it is,
+        CANCELLED) or a pose outside the workspace (a protective stop, FAILED).
+
+        Raises:
+            SafetyLimitError: If a corner of the path is outside the workspace.
+                Nothing moves.
+        """
+        for i, p in enumerate(path.vertices()):
+            if not self._workspace.contains(p):
+                self._refuse(
+                    SafetyLimitError(
+                        f"path[{i}]",
+                        f"a position inside the workspace {self._workspace.lower}.."
+                        f"{self._workspace.upper} m",
+                        p,
+                    )
+                )
+        self._path = []
+        self._v = 0.0
+        self._stopping = False
+        self._guided, self._guided_t = path, 0.0
         self._status = MotionStatus(MotionState.RUNNING)
 
     def status(self) -> MotionStatus:
@@ -126,15 +184,21 @@ class SimArm:
         return self._status
 
     def cancel(self) -> None:
-        """Decelerate to a stop; the motion ends CANCELLED."""
-        if self._status.state is MotionState.RUNNING:
-            self._stopping = True
+        """Decelerate to a stop; the motion ends CANCELLED (a hand's motion stops at once)."""
+        if self._status.state is not MotionState.RUNNING:
+            return
+        if self._guided is not None:
+            self._guided = None
+            self._status = MotionStatus(MotionState.CANCELLED, "cancelled")
+            return
+        self._stopping = True
 
     def stop(self) -> None:
         """Halt at once (protective stop)."""
         self._path = []
         self._v = 0.0
         self._stopping = False
+        self._guided = None
         if self._status.state is MotionState.RUNNING:
             self._status = MotionStatus(MotionState.FAILED, "protective stop")
 
@@ -147,6 +211,9 @@ class SimArm:
     def step(self, dt: float) -> None:
         """Advance the TCP by ``dt`` seconds."""
         if self._status.state is not MotionState.RUNNING:
+            return
+        if self._guided is not None:
+            self._step_guided(dt)
             return
         a = self._limits.max_accel_m_s2
         if self._stopping:
@@ -163,6 +230,25 @@ class SimArm:
         self._advance(self._v * dt, dt)
         if not self._path:
             self._v = 0.0
+            self._status = MotionStatus(MotionState.SUCCEEDED)
+
+    def _step_guided(self, dt: float) -> None:
+        """Take the hand's pose ``dt`` later; a pose outside the workspace is a protective stop."""
+        path = self._guided
+        assert path is not None
+        self._guided_t += dt
+        p, q = path.pose_at(min(self._guided_t, path.duration_s))
+        if not self._workspace.contains(p):
+            self._guided = None
+            self._status = MotionStatus(
+                MotionState.FAILED,
+                f"protective stop: the hand-guided TCP {tuple(round(v, 4) for v in p)} m "
+                f"left the workspace {self._workspace.lower}..{self._workspace.upper} m",
+            )
+            return
+        self._p, self._q = p, q
+        if self._guided_t + 1e-9 >= path.duration_s:
+            self._guided = None
             self._status = MotionStatus(MotionState.SUCCEEDED)
 
     def _remaining(self) -> float:
