@@ -362,6 +362,10 @@ class TypedPorts(PortsMixin):
         self.outputs: dict[str, Any] = {}
         """The last value written to each output port (:meth:`write_output`)."""
 
+    def given_values(self) -> dict[str, Any]:
+        """The checked values given in Python or as XML constants (none from the blackboard)."""
+        return dict(self._given)
+
     @classmethod
     def check(cls, port: str, value: object) -> Any:
         """Parse and validate ``value`` for ``port``.

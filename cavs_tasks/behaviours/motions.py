@@ -155,9 +155,14 @@ class Motion(CavsBehaviour):
 
     @classmethod
     def instruction(cls, values: Mapping[str, object]) -> str:
-        """What an operator does instead of this motion, with ``values`` (port defaults filled)."""
+        """What an operator does instead of this motion, with ``values``.
+
+        A port missing from ``values`` takes its default, or reads ``<port>``
+        when it has none (a value the blackboard gives at run time).
+        """
         filled = {
-            port: values.get(port, info.default_value) for port, info in cls.INPUT_PORTS.items()
+            port: values.get(port, info.default_value if info.has_default else f"<{port}>")
+            for port, info in cls.INPUT_PORTS.items()
         }
         return cls.INSTRUCTION.format(**filled) + ", then confirm"
 

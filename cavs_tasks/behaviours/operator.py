@@ -6,31 +6,87 @@ operator to do something and waits for the confirmation (a key press in the
 CLI, or a ROS 2 ``std_srvs/Trigger``). The friction loop keeps running under
 automatic control meanwhile, and a :class:`~cavs_tasks.behaviours.guard.FrictionModeGuard`
 in parallel still watches it.
+
+In a manual run each arm motion of the tree becomes an OperatorStep that
+carries the motion it replaces (``motion=``):
+
+- its target (the motion's last waypoint, planned from where the arm is when
+  the step starts) is shown with the prompt as a distance readout;
+- pre-flight checks the motion's nominal plan against the workspace, as it
+  would the motion's own;
+- where a person's hands are simulated (the ``hands`` setup argument, an
+  :class:`~cavs_tasks.drivers.base.Arm` moved by a simulated person, as on the
+  simulator), the confirmation starts the motion with those hands: the
+  motion's own leaf runs, so a sensing motion (``SlideUntil``) still watches
+  its condition and stops the person when it is met. Without hands (the real
+  robot) the person moved the arm before confirming, and the confirmation
+  ends the step.
+
+An optional operator timeout (the ``operator_timeout_s`` setup argument,
+``RunSettings.operator_timeout_s``, ``--operator-timeout``) fails a step
+whose confirmation has not come within it, on the robot's clock.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Mapping
+from enum import Enum
 from typing import Any
 
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 
-from cavs_tasks.behaviours.base import CavsBehaviour, inputs, ports, require, text_check
-from cavs_tasks.drivers.base import Operator
+from cavs_tasks.behaviours.base import (
+    CavsBehaviour,
+    Limits,
+    inputs,
+    ports,
+    require,
+    text_check,
+)
+from cavs_tasks.behaviours.motions import Motion, MotionPlanner
+from cavs_tasks.drivers.base import Arm, Operator, Pose, Robot
+from cavs_tasks.errors import CavsError, ConfigError
 
-__all__ = ["OperatorStep"]
+__all__ = ["OperatorStep", "distance_readout"]
+
+
+class _Phase(Enum):
+    IDLE = "idle"
+    WAITING = "waiting for the operator"
+    MOVING = "the person moves the arm"
+
+
+def _angle(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    dot = abs(sum(p * q for p, q in zip(a, b, strict=True)))
+    return 2.0 * math.acos(min(1.0, dot))
+
+
+def distance_readout(pose: Pose, target: Pose) -> tuple[float, float]:
+    """How far ``pose`` is from ``target``: (position distance m, tool rotation rad)."""
+    return math.dist(pose.position, target.position), _angle(pose.orientation, target.orientation)
+
+
+def _readout_text(pose: Pose, target: Pose) -> str:
+    d, a = distance_readout(pose, target)
+    where = ", ".join(f"{v:.3f}" for v in target.position)
+    return f"target ({where}) m: {d * 1000:.1f} mm and {math.degrees(a):.1f} deg away"
 
 
 class OperatorStep(CavsBehaviour):
-    """Ask the operator to do ``prompt``; RUNNING until they confirm, then SUCCESS.
+    """Ask the operator to do ``prompt``; RUNNING until they confirm (and the hands finish).
 
     Args:
-        prompt: What to do, in words.
-        name: Node name.
+        prompt: What to do, in words (by default the motion's instruction).
+        name: Node name (by default the motion's).
         behaviour_class_name: XML tag (set by the parser).
+        motion: The arm motion this step stands for in a manual run, or None.
 
-    Setup kwargs: ``operator``.
+    Setup kwargs: ``operator``; with a motion also ``robot`` and ``planner``;
+    optionally ``hands`` (an Arm moved by a simulated person) and
+    ``operator_timeout_s`` (s, None for no limit).
     """
 
     PORTS = inputs(
@@ -43,22 +99,136 @@ class OperatorStep(CavsBehaviour):
         prompt: str | None = None,
         name: str = "",
         behaviour_class_name: str | None = None,
+        *,
+        motion: Motion | None = None,
     ) -> None:
+        if motion is not None:
+            prompt = prompt or motion.instruction(motion.given_values())
+            name = name or motion.name
         super().__init__(name, behaviour_class_name, prompt=prompt)
+        self.motion = motion
+        """The motion this step stands for (None for a step written as such)."""
         self._operator: Operator | None = None
+        self._robot: Robot | None = None
+        self._planner: MotionPlanner | None = None
+        self._hands: Arm | None = None
+        self._timeout_s: float | None = None
+        self._phase = _Phase.IDLE
+        self._asked_at = 0.0
+        self.target: Pose | None = None
+        """The motion's target for the current activation (None without a motion)."""
+
+    @property
+    def awaiting_operator(self) -> bool:
+        """Whether the step is waiting for the person's confirmation now."""
+        return self._phase is _Phase.WAITING
 
     def bind(self, kwargs: Mapping[str, Any]) -> None:
-        """Take ``operator``."""
+        """Take ``operator``; ``robot``, ``planner`` and ``hands`` for a motion; the timeout."""
         self._operator = require(self.name, kwargs, "operator", Operator)
+        timeout = kwargs.get("operator_timeout_s")
+        if timeout is not None and not (
+            isinstance(timeout, int | float) and math.isfinite(timeout) and timeout > 0
+        ):
+            raise ConfigError(
+                f"{self.name}.setup(operator_timeout_s=...)",
+                "None or a positive time in s",
+                timeout,
+            )
+        self._timeout_s = None if timeout is None else float(timeout)
+        if kwargs.get("robot") is not None or self.motion is not None:
+            self._robot = require(self.name, kwargs, "robot", Robot)
+        if self.motion is None:
+            return
+        self._planner = require(self.name, kwargs, "planner", self.motion.PLANNER)
+        hands = kwargs.get("hands")
+        if hands is None:
+            return
+        self._hands = require(self.name, kwargs, "hands", Arm)
+        assert self._robot is not None
+        # The motion's own leaf runs with the person's hands for an arm.
+        self.motion.name = self.name
+        self.motion.setup(**{**kwargs, "robot": dataclasses.replace(self._robot, arm=self._hands)})
+
+    def limit_problems(self, limits: Limits) -> list[str]:
+        """The motion's pre-flight: its nominal plan against the workspace (none without one)."""
+        return [] if self.motion is None else self.motion.limit_problems(limits)
 
     def begin(self) -> None:
-        """Ask (this clears any earlier confirmation)."""
+        """Ask, with the distance to the motion's target (this clears any earlier confirmation)."""
         assert self._operator is not None
         prompt = self.read_inputs()["prompt"]
+        self.target = None
+        if self.motion is not None:
+            prompt = self.motion.instruction(self.motion.read_inputs())
+            prompt += self._readout()
+        self._phase = _Phase.WAITING
+        self._asked_at = self._now()
         self._operator.request(prompt)
         self.feedback_message = f"operator: {prompt}"
 
+    def _readout(self) -> str:
+        """The target's readout for the prompt; planning it may fail only without hands."""
+        motion, robot, planner = self.motion, self._robot, self._planner
+        assert motion is not None and robot is not None and planner is not None
+        pose = robot.arm.pose()
+        try:
+            waypoints = motion.plan(planner, pose, motion.read_inputs())
+        except CavsError as exc:
+            if self._hands is not None:
+                raise
+            return f" (no target: {exc})"
+        if not waypoints:
+            return " (already there)"
+        self.target = waypoints[-1]
+        return f" [{_readout_text(pose, self.target)}]"
+
+    def _now(self) -> float:
+        return self._robot.clock.now() if self._robot is not None else 0.0
+
     def poll(self) -> Status:
-        """SUCCESS once confirmed."""
+        """SUCCESS once confirmed (and, with hands, once the motion is done)."""
         assert self._operator is not None
-        return Status.SUCCESS if self._operator.confirmed() else Status.RUNNING
+        if self._phase is _Phase.WAITING:
+            if not self._operator.confirmed():
+                waited = self._now() - self._asked_at
+                if self._timeout_s is not None and waited >= self._timeout_s:
+                    self._phase = _Phase.IDLE
+                    return self.fail(
+                        f"operator: no confirmation within the operator timeout of "
+                        f"{self._timeout_s:g} s"
+                    )
+                return Status.RUNNING
+            if self._hands is None or self.motion is None:
+                self._phase = _Phase.IDLE
+                self.feedback_message = "operator: confirmed"
+                return Status.SUCCESS
+            self._phase = _Phase.MOVING
+        return self._move()
+
+    def _move(self) -> Status:
+        """Tick the motion, moved by the person's hands."""
+        motion = self.motion
+        assert motion is not None and self._robot is not None
+        motion.tick_once()
+        if motion.status is Status.RUNNING:
+            self.feedback_message = f"operator moving the arm: {motion.feedback_message}"
+            return Status.RUNNING
+        self._phase = _Phase.IDLE
+        if motion.status is not Status.SUCCESS:
+            return self.fail(f"operator's motion: {motion.feedback_message}")
+        if self.target is not None:
+            pose = self._robot.arm.pose()
+            d, a = distance_readout(pose, self.target)
+            self.feedback_message = (
+                f"operator: done, {d * 1000:.2f} mm and {math.degrees(a):.2f} deg from the target"
+            )
+        else:
+            self.feedback_message = "operator: done"
+        return Status.SUCCESS
+
+    def end(self, new_status: Status) -> None:
+        """Stop the person's motion if pre-empted while moving; withdraw the request."""
+        if self._phase is _Phase.MOVING and self.motion is not None:
+            self.motion.stop(Status.INVALID)
+        self._phase = _Phase.IDLE

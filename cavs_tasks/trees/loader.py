@@ -56,11 +56,12 @@ from py_trees.parsers.behaviour_tree_xml import (
 )
 from py_trees.ports_utils import NOOP_LOGGER, get_base_name
 
-from cavs_tasks.behaviours import LEAVES, MOTIONS, CavsBehaviour, Guarded, Motion, OperatorStep
+from cavs_tasks.behaviours import LEAVES, CavsBehaviour, Guarded
 from cavs_tasks.behaviours.base import TypedPorts, bool_check
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.task.plan import Planner
 from cavs_tasks.trees.compat import PY_TREES_ATTRIBUTES, PY_TREES_TAGS, SCRIPT_ATTRIBUTES
+from cavs_tasks.trees.manual import to_manual
 from cavs_tasks.trees.names import qualify_names
 from cavs_tasks.trees.standard import STANDARD_NODES, IfThenElse, Parallel, WhileDoElse, threshold
 from cavs_tasks.trees.user_leaves import user_leaves
@@ -75,7 +76,6 @@ NODE_TAGS: Mapping[str, type[TypedPorts]] = {**LEAF_TAGS, **STANDARD_NODES}
 """Every node with ports by tag: the library's leaves and BT.CPP's standard nodes."""
 
 _REGISTRY: dict[str, type] = {**NODE_TAGS, "Guarded": Guarded}
-_MOTIONS: Mapping[str, type[Motion]] = {cls.__name__: cls for cls in MOTIONS}
 _KEY = re.compile(r"^\{([^{}]+)\}$")
 _EXPLICIT = ("Action", "Condition", "Control", "Decorator")
 _MODELS = (*_EXPLICIT, "SubTree")
@@ -538,26 +538,6 @@ def _for_py_trees(src: XmlSource, validator: _Validator) -> None:
             del elem.attrib[attr]
 
 
-def _to_manual(src: XmlSource, motions: Mapping[str, type[Motion]]) -> None:
-    """Replace every motion by an OperatorStep asking for it (the paper's manual arm)."""
-    for parent in src.root.iter():
-        for i, child in enumerate(list(parent)):
-            cls = motions.get(child.tag)
-            if cls is None:
-                continue
-            values = {
-                k: (f"<{m.group(1)}>" if (m := _KEY.match(v)) else v)
-                for k, v in child.attrib.items()
-                if k != "name"
-            }
-            step = ET.Element(
-                OperatorStep.__name__,
-                {"name": child.get("name", child.tag), "prompt": cls.instruction(values)},
-            )
-            src.lines[step] = src.line(child)
-            parent[i] = step
-
-
 def load_tree(
     source: str | Path,
     planner: Planner | None = None,
@@ -599,9 +579,6 @@ def load_tree(
     validator = _Validator(src, planner, inputs or {}, {**NODE_TAGS, **users})
     main = validator.run()
     _for_py_trees(src, validator)
-    if manual:
-        user_motions = {t: c for t, c in users.items() if issubclass(c, Motion)}
-        _to_manual(src, {**_MOTIONS, **user_motions})
     bt_index = build_bt_index(src.root)
     try:
         remapping = build_subtree_remapping(bt_index[main], bt_index, {}, "/", NOOP_LOGGER)
@@ -618,4 +595,4 @@ def load_tree(
         ) from exc
     for node in root.iterate():
         node.name = get_base_name(node.name, strip_uuid=True)
-    return qualify_names(root)
+    return qualify_names(to_manual(root) if manual else root)

@@ -91,7 +91,7 @@ def tube_routine(
         check_scene_names(motion, planner)
         if not manual:
             return motion
-        return OperatorStep(motion.instruction(motion.read_inputs()), name=motion.name)
+        return OperatorStep(motion=motion)
 
     def step(
         name: str, mode: FrictionMode, *rest: Behaviour, before: Sequence_[Behaviour] = ()

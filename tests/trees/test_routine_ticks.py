@@ -247,9 +247,11 @@ def test_manual_routine_runs_on_operator_confirmations(planner: Planner) -> None
     assert records[-1].status is S
     assert robot.arm.calls == []  # the arm is moved by hand
     assert len(robot.operator.prompts) == 9
-    assert robot.operator.prompts[3] == (
-        "Slide the fingertips along the tube to the wrap point, then confirm"
+    # each prompt gives the distance readout to its motion's target
+    assert robot.operator.prompts[3].startswith(
+        "Slide the fingertips along the tube to the wrap point, then confirm [target ("
     )
+    assert robot.operator.prompts[3].endswith(" mm and 0.0 deg away]")
     assert [mode for mode, _ in robot.friction.targets] == [SC, LC, SC, LC, SC, LC]
 
 
