@@ -17,21 +17,24 @@ summary says so.
 from __future__ import annotations
 
 import gc
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 import py_trees
 from py_trees.common import Status
 
-from cavs_tasks.drivers.base import Operator, Robot
+from cavs_tasks.behaviours.operator import OperatorStep
+from cavs_tasks.drivers.base import Arm, Operator, Robot
+from cavs_tasks.errors import ConfigError
 from cavs_tasks.runtime.friction_loop import FrictionModeLoop
 from cavs_tasks.runtime.recorder import Recorder, active_step
 from cavs_tasks.task.plan import Planner
 from cavs_tasks.task.verdict import Verdict
 
-__all__ = ["Backend", "RunResult", "RunSettings", "Runner"]
+__all__ = ["Backend", "RunResult", "RunSettings", "Runner", "WallPaced"]
 
 
 class Backend(Protocol):
@@ -63,6 +66,21 @@ class Backend(Protocol):
         ...
 
 
+@runtime_checkable
+class WallPaced(Protocol):
+    """A backend on its own clock (a simulator) that can let it run at wall pace.
+
+    While an operator step waits for a person, the runner asks for wall pace:
+    the robot's time then passes as the person's does, and the friction loop
+    holds as it would on the robot. A robot's backend is on wall time already
+    and does not implement this.
+    """
+
+    def pace_to_wall(self, on: bool) -> None:
+        """From now on, let the clock run no faster than the wall (``on``), or freely."""
+        ...
+
+
 @dataclass(frozen=True)
 class RunSettings:
     """How a run is paced and bounded.
@@ -70,7 +88,9 @@ class RunSettings:
     Args:
         tree_rate_hz: Tree tick rate, Hz. Not in the paper; 10 Hz is ample for
             motions of tens of mm/s and keeps the tick cost low.
-        max_time_s: Give up (safe stop, failure) after this much clock time, s.
+        max_time_s: Give up (safe stop, failure) after this much of the
+            robot's time, s: clock time less the time operator steps spent
+            waiting for the person's confirmation (Sec. V-C's operator mode).
         settle_s: Clock time to let pass after the tree ends, before the
             referee judges, s.
         loop_oversample: How many times per camera period the friction loop
@@ -79,12 +99,28 @@ class RunSettings:
             arrival and its finger command to at most one look's period. On
             the simulator frames come exactly on the loop's beat (1 is
             enough); on the robot they come on their own schedule.
+        operator_timeout_s: How long an operator step waits for the
+            person's confirmation before it fails with that reason, s on the
+            robot's clock (wall seconds: a simulator runs at wall pace while
+            a step waits); None waits for ever (Ctrl-C still stops the run).
+            Not in the paper; none by default, since a person may take as
+            long as they need.
+
+    Raises:
+        ConfigError: For an operator timeout that is not None or a positive
+            finite number.
     """
 
     tree_rate_hz: float = 10.0
     max_time_s: float = 600.0
     settle_s: float = 0.5
     loop_oversample: int = 1
+    operator_timeout_s: float | None = None
+
+    def __post_init__(self) -> None:
+        t = self.operator_timeout_s
+        if t is not None and not (isinstance(t, int | float) and math.isfinite(t) and t > 0):
+            raise ConfigError("RunSettings.operator_timeout_s", "None or a positive time in s", t)
 
 
 @dataclass
@@ -139,6 +175,8 @@ class Runner:
         planner: The scene's planner, handed to the motions.
         operator: Who confirms OperatorSteps (None if the tree has none).
         settings: Rates and bounds.
+        hands: The arm as a simulated person moves it, for the motions of
+            operator steps (the simulator's operator mode), or None.
         recorder: Records the run, if given.
         on_tick: Called after every tick with (time, tick number, root), for
             live progress.
@@ -154,6 +192,7 @@ class Runner:
         settings: RunSettings | None = None,
         recorder: Recorder | None = None,
         on_tick: Callable[[float, int, py_trees.behaviour.Behaviour], None] | None = None,
+        hands: Arm | None = None,
     ) -> None:
         self.root = root
         self.backend = backend
@@ -163,7 +202,10 @@ class Runner:
         self.settings = settings or RunSettings()
         self.recorder = recorder
         self.on_tick = on_tick
+        self.hands = hands
         self.tree = py_trees.trees.BehaviourTree(root)
+        self.operator_steps = [n for n in root.iterate() if isinstance(n, OperatorStep)]
+        """The tree's operator steps, whose waits the time limit does not count."""
 
     def setup(self) -> None:
         """Hand the drivers to every behaviour (py_trees' ``setup(**kwargs)``)."""
@@ -174,6 +216,10 @@ class Runner:
         }
         if self.operator is not None:
             kwargs["operator"] = self.operator
+        if self.operator_steps:
+            kwargs["operator_timeout_s"] = self.settings.operator_timeout_s
+            if self.hands is not None:
+                kwargs["hands"] = self.hands
         self.tree.setup(**kwargs)
 
     def run(self) -> RunResult:
@@ -186,6 +232,7 @@ class Runner:
         tick_period = 1.0 / self.settings.tree_rate_hz
         next_ctrl, next_tick = t0, t0
         ticks, stopped = 0, ""
+        wait = _OperatorWait(self.operator_steps, self.backend, t0)
         # Everything built so far (tree, drivers, middleware) lives for the whole run: keep
         # it out of the collector's full passes, which over ROS 2 took up to 0.18 s (issue 9).
         gc.freeze()
@@ -219,20 +266,29 @@ class Runner:
                         self.on_tick(now, ticks, self.root)
                     if self.root.status in (Status.SUCCESS, Status.FAILURE):
                         break
-                if now - t0 > self.settings.max_time_s:
+                    wait.after_tick(now)
+                if now - t0 - wait.waited(now) > self.settings.max_time_s:
                     stopped = f"time limit of {self.settings.max_time_s:g} s reached"
+                    if wait.total_s:
+                        stopped += (
+                            f" (robot time; {wait.total_s:.1f} s of operator waits not counted)"
+                        )
                     break
         except KeyboardInterrupt:
             stopped = "interrupted (Ctrl-C)"
         finally:
             gc.unfreeze()
+            wait.end(clock.now())
         if stopped or self.root.status is Status.FAILURE:
             self.safe_stop()
         if not stopped:
             end = clock.now() + self.settings.settle_s
             while clock.now() + 1e-9 < end:  # a wait that ends on a frame is resumed
                 self.backend.advance_to(end)
-        return self._result(stopped, ticks, time.perf_counter() - wall0, clock.now() - t0)
+        result = self._result(stopped, ticks, time.perf_counter() - wall0, clock.now() - t0)
+        if self.operator_steps:
+            result.extra["operator_wait_s"] = round(wait.total_s, 4)
+        return result
 
     def _tick(self) -> None:
         """Tick the tree once.
@@ -284,6 +340,49 @@ class Runner:
             verdict=verdict,
             extra={"active_step": active_step(self.root)},
         )
+
+
+class _OperatorWait:
+    """The time operator steps spend waiting for the person, and the clock's pace meanwhile.
+
+    Decided after every tick (a step starts and stops waiting only in a
+    tick): while any step waits, the backend's clock runs at wall pace (if it
+    can, :class:`WallPaced`) and the time is not the robot's.
+    """
+
+    def __init__(self, steps: list[OperatorStep], backend: Backend, t0: float) -> None:
+        self._steps = steps
+        self._paced = backend if isinstance(backend, WallPaced) else None
+        self._since: float | None = None
+        self.total_s = 0.0
+        """Time spent waiting in finished waits, s."""
+
+    def after_tick(self, now: float) -> None:
+        """Start or end a wait at ``now`` as the steps say."""
+        if not self._steps:
+            return
+        waiting = any(step.awaiting_operator for step in self._steps)
+        if waiting == (self._since is not None):
+            return
+        if not waiting:
+            self.end(now)
+            return
+        self._since = now
+        if self._paced is not None:
+            self._paced.pace_to_wall(True)
+
+    def waited(self, now: float) -> float:
+        """Time spent waiting up to ``now``, s."""
+        return self.total_s + (0.0 if self._since is None else now - self._since)
+
+    def end(self, now: float) -> None:
+        """End a wait under way at ``now`` (and the wall pace)."""
+        if self._since is None:
+            return
+        self.total_s += now - self._since
+        self._since = None
+        if self._paced is not None:
+            self._paced.pace_to_wall(False)
 
 
 def _failure_message(root: py_trees.behaviour.Behaviour) -> str:

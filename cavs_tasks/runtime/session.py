@@ -36,8 +36,10 @@ from cavs_tasks.control import (
     FrictionModeControl,
     ModelBasedController,
 )
-from cavs_tasks.drivers.base import Finger, Operator, Robot
+from cavs_tasks.drivers.base import Arm, Finger, Operator, Robot
 from cavs_tasks.drivers.sim import SimBackend, SimConfig, SimWorld, sim_calibration
+from cavs_tasks.drivers.sim.hand_motion import PersonSettings
+from cavs_tasks.drivers.sim.person import SimulatedPerson
 from cavs_tasks.errors import ConfigError, DriverError
 from cavs_tasks.model.geometry import CavsGeometry
 from cavs_tasks.perception.detector import DetectorConfig, RedAreaDetector
@@ -152,6 +154,7 @@ def assemble(
     record: bool = False,
     settings: RunSettings | None = None,
     on_tick: TickCallback | None = None,
+    hands: Arm | None = None,
 ) -> Runner:
     """The runner of ``root`` on ``backend``, set up and checked before anything moves.
 
@@ -164,12 +167,14 @@ def assemble(
         record: Keep a :class:`Recorder` on the runner.
         settings: Runner rates and limits.
         on_tick: Live-progress callback.
+        hands: The arm as a simulated person moves it, for operator steps'
+            motions (see :class:`~cavs_tasks.behaviours.operator.OperatorStep`).
 
     Raises:
         SafetyLimitError: If the pre-flight finds a command outside the limits.
     """
     recorder = Recorder(loop) if record else None
-    runner = Runner(root, backend, loop, planner, operator, settings, recorder, on_tick)
+    runner = Runner(root, backend, loop, planner, operator, settings, recorder, on_tick, hands)
     runner.setup()
     preflight(root, planner, backend.robot)
     return runner
@@ -235,6 +240,7 @@ def sim_runner(
     run_dir: Path | None = None,
     draw: WorldDraw | None = None,
     tasks_dirs: Iterable[str | Path] = (),
+    person: PersonSettings | None = None,
 ) -> tuple[Runner, SimWorld]:
     """A ready-to-run simulated run of a task, an XML file or a given tree.
 
@@ -247,14 +253,21 @@ def sim_runner(
         seed: Seed of the simulator.
         controller: "eq12" or "model".
         config: Simulator configuration (its seed is replaced by ``seed``).
-        manual: Motions become operator steps.
-        operator: Who confirms operator steps.
+        manual: Motions become operator steps (Sec. V-C's operator mode),
+            each moved, once confirmed, by a simulated person
+            (:class:`~cavs_tasks.drivers.sim.person.SimulatedPerson`, seeded
+            by ``seed``).
+        operator: Who confirms operator steps (a person at a terminal, or
+            :class:`~cavs_tasks.drivers.sim.person.AutoOperator`).
         record: Keep a :class:`Recorder` on the runner.
         settings: Runner rates and limits.
         on_tick: Live-progress callback.
         goal: The referee's goal by name, overriding the one the task declares
             (see :func:`task_tree`).
         tasks_dirs: Users' task folders, searched after the package's.
+        person: How the simulated person moves (default
+            :class:`~cavs_tasks.drivers.sim.hand_motion.PersonSettings`); used
+            with ``manual``.
         recording: With ``record``, what to record besides the CSVs
             (``run.mcap``, ``top_view.mp4``; see :func:`recording_for`).
         run_dir: The run folder the recording writes into.
@@ -286,6 +299,7 @@ def sim_runner(
         world.robot, controller, nominal.geometry, sim_calibration(world, RedAreaDetector())
     )
     backend = SimBackend(world, task_goal)
+    hands = SimulatedPerson(world.arm, cfg.arm, person, seed) if manual else None
     runner = assemble(
         backend,
         root,
@@ -295,6 +309,7 @@ def sim_runner(
         record=record,
         settings=settings,
         on_tick=on_tick,
+        hands=hands,
     )
     recording_for(runner, scene, recording, run_dir, world.tube)
     return runner, world
