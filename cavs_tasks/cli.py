@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from cavs_tasks.arguments import integer, number
-from cavs_tasks.errors import CavsError
+from cavs_tasks.errors import CavsError, DriverError
 
 __all__ = ["main"]
 
@@ -39,27 +39,61 @@ EXIT_SUCCESS, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 
 
 class StdinOperator:
-    """An operator who confirms a step by pressing Enter in the terminal."""
+    """An operator who confirms a step by pressing Enter in the terminal.
 
-    def __init__(self) -> None:
+    Args:
+        action: What Enter does, said after each prompt.
+        stream: The terminal's input (standard input).
+    """
+
+    def __init__(
+        self, action: str = "move the arm by hand, then press Enter", stream: Any = None
+    ) -> None:
+        self._action = action
+        self._stream = stream if stream is not None else sys.stdin
         self._waiting = False
+        self.pending = ""
+        """The prompt waiting for Enter, or "" when none is."""
 
     def request(self, prompt: str) -> None:
-        """Print the request; the next Enter confirms it."""
+        """Print the request (a line starting ">>> "); the next Enter confirms it."""
         self._waiting = True
-        print(f"\n>>> {prompt} -- move the arm by hand, then press Enter", flush=True)
+        self.pending = prompt
+        print(f"\n>>> {prompt} -- {self._action}", flush=True)
+
+    def show(self) -> None:
+        """Print the pending prompt again (a line starting "... still waiting: ")."""
+        if self.pending:
+            print(f"... still waiting: {self.pending} -- {self._action}", flush=True)
 
     def confirmed(self) -> bool:
-        """Whether Enter was pressed since the request (non-blocking)."""
+        """Whether Enter was pressed since the request (non-blocking).
+
+        A line with anything but blanks is not a confirmation: the error is
+        printed and the prompt waits on.
+
+        Raises:
+            DriverError: If the terminal's input has ended (nobody can confirm).
+        """
         if not self._waiting:
             return False
-        if not sys.stdin.isatty() and sys.stdin.closed:
+        stream = self._stream
+        if stream.closed:
+            raise DriverError("stdin", "a terminal to confirm the step with Enter", "closed")
+        ready, _, _ = select.select([stream], [], [], 0.0)
+        if not ready:
             return False
-        ready, _, _ = select.select([sys.stdin], [], [], 0.0)
-        if ready and sys.stdin.readline() != "":
-            self._waiting = False
-            return True
-        return False
+        line = stream.readline()
+        if line == "":
+            raise DriverError("stdin", "a terminal to confirm the step with Enter", "end of input")
+        if line.strip():
+            error = CavsError("operator input", "Enter alone (an empty line)", line.strip())
+            print(f"cavs-tasks: {error}; still waiting", flush=True)
+            self.show()
+            return False
+        self._waiting = False
+        self.pending = ""
+        return True
 
 
 class Progress:
@@ -70,10 +104,16 @@ class Progress:
         self._last_wall = 0.0
         self._last_step = ""
         self._friction: Any = None
+        self._operator: StdinOperator | None = None
 
-    def attach(self, friction: Any) -> None:
-        """Show the finger states of ``friction`` (the run's friction-mode loop)."""
+    def attach(self, friction: Any, operator: StdinOperator | None = None) -> None:
+        """Show the finger states of ``friction`` (the run's friction-mode loop).
+
+        ``operator``: a terminal operator whose pending prompt is shown again
+        under each tree drawn, so it is the last thing on the screen.
+        """
         self._friction = friction
+        self._operator = operator
 
     def __call__(self, t: float, tick: int, root: Any) -> None:
         import py_trees
@@ -85,6 +125,8 @@ class Progress:
             self._last_step = step
             print(f"\n== t = {t:6.1f} s  step {step}")
             print(py_trees.display.unicode_tree(root, show_status=True), flush=True)
+            if self._operator is not None:
+                self._operator.show()
         now = time.monotonic()
         if now - self._last_wall < self._interval:
             return
@@ -110,21 +152,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     if (args.task is None) == (args.tree is None):
         raise CavsError("run", "a TASK name or --tree FILE (exactly one)", None, show_got=False)
-    if args.manual and args.backend != "ros2":
-        # Nothing would move the arm: the simulators have no simulated person yet, and a
-        # run that waits for one only fails at its time limit.
-        raise CavsError(
-            "--manual",
-            "the ros2 backend (a person moves the real arm; the simulators have no "
-            "simulated operator yet)",
-            args.backend,
-        )
     progress = None if args.json or args.quiet else Progress()
-    operator = StdinOperator() if args.manual else None
+    operator = _operator_for(args, progress is not None)
     # On the robot frames arrive on their own schedule: look for them 8 times a
     # camera period (at 30 Hz a frame then waits at most about 4 ms).
     oversample = 8 if args.backend == "ros2" else 1
-    settings = RunSettings(max_time_s=args.max_time, loop_oversample=oversample)
+    settings = RunSettings(
+        max_time_s=args.max_time,
+        loop_oversample=oversample,
+        operator_timeout_s=args.operator_timeout,
+    )
     recording = RecordingOptions(mcap=not args.no_mcap, images=args.mcap_images, video=args.video)
     name = args.task or Path(args.tree).stem
     out = Path(args.out) if args.out else Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}-{name}"
@@ -210,7 +247,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         )
         backend_close = backend.close
     if progress is not None:
-        progress.attach(runner.loop)
+        progress.attach(runner.loop, operator if isinstance(operator, StdinOperator) else None)
     try:
         result = runner.run()
     finally:
@@ -244,6 +281,49 @@ def _cmd_run(args: argparse.Namespace) -> int:
         for reason in result.reasons:
             print(f"  - {reason}")
     return EXIT_SUCCESS if result.outcome == "success" else EXIT_FAILURE
+
+
+def _operator_for(args: argparse.Namespace, verbose: bool) -> Any:
+    """Who confirms the operator steps of ``run``: None, a terminal, or the automatic one.
+
+    Raises:
+        CavsError: For an operator option without ``--manual``, ``--manual``
+            on the MuJoCo engine, ``--operator auto`` over ROS 2, or a terminal
+            operator with no terminal on standard input.
+    """
+    if not args.manual:
+        if args.operator is not None or args.operator_timeout is not None:
+            flag = "--operator" if args.operator is not None else "--operator-timeout"
+            raise CavsError(
+                flag, "--manual as well (operator steps exist only there)", None, show_got=False
+            )
+        return None
+    kind = args.operator or "terminal"
+    if args.backend == "mujoco":
+        # Its simulated person is not built: nothing would move the arm there.
+        raise CavsError(
+            "--manual", "the sim or ros2 backend (no simulated person on MuJoCo)", args.backend
+        )
+    if args.backend == "ros2":
+        if kind == "auto":
+            raise CavsError("--operator", "terminal over ROS 2 (a person moves the real arm)", kind)
+        return None  # the steps are confirmed on /cavs_tasks/continue
+    if kind == "auto":
+        from cavs_tasks.drivers.sim.person import AutoOperator
+
+        return AutoOperator(
+            (lambda p: print(f"\n>>> {p} -- confirmed (--operator auto)", flush=True))
+            if verbose
+            else None
+        )
+    if not sys.stdin.isatty():
+        raise CavsError(
+            "--manual",
+            "a terminal on standard input to confirm each operator step with Enter, "
+            "or --operator auto",
+            "standard input that is not a terminal",
+        )
+    return StdinOperator("press Enter and the simulated person moves the arm there")
 
 
 def _band_file(text: str) -> str | None:
@@ -515,7 +595,20 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--manual",
         action="store_true",
-        help="the operator moves the arm; the friction mode stays automatic",
+        help="operator mode (Sec. V-C): a person moves the arm, the friction mode stays "
+        "automatic; on the simulator a simulated person moves it once you press Enter",
+    )
+    run.add_argument(
+        "--operator",
+        choices=("terminal", "auto"),
+        help="with --manual on the simulator: who confirms each step, you at the terminal "
+        "(default) or nobody (auto: the simulated person goes at once; tests, CI)",
+    )
+    run.add_argument(
+        "--operator-timeout",
+        type=number("s", above=0.0),
+        help="with --manual: fail a step whose confirmation takes longer than this, s "
+        "(default: wait for ever)",
     )
     run.add_argument(
         "--controller",

@@ -124,13 +124,3 @@ def test_good_numbers_are_parsed_to_their_types() -> None:
     node = _parser().parse_args(["sim-node", "--camera-size", "640X480", "--time-scale", "100"])
     assert (node.camera_size, node.time_scale, node.seed) == ((640, 480), 100.0, 0)
     assert _parser().parse_args(["sim-node"]).camera_size == (320, 240)  # the default, parsed
-
-
-@pytest.mark.parametrize("backend", ["sim", "mujoco"])
-def test_manual_on_a_simulator_is_refused_at_once(
-    backend: str, capsys: pytest.CaptureFixture[str]
-) -> None:
-    # No simulated person moves the arm: the run would only wait for its time limit.
-    assert main(["run", "tube-routine", "--manual", "--backend", backend]) == 2
-    err = capsys.readouterr().err
-    assert "--manual" in err and "ros2" in err and backend in err
