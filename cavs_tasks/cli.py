@@ -366,6 +366,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         write_campaign,
     )
     from cavs_tasks.campaign.report import PLOT_NAME
+    from cavs_tasks.drivers.sim.person import AutoOperator
     from cavs_tasks.runtime.session import sim_runner
 
     if (args.task is None) == (args.tree is None):
@@ -383,6 +384,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         scene_file=args.scene,
         max_time_s=args.max_time,
         leaf_modules=tuple(args.leaves or ()),
+        manual=args.manual,
     )
     # Everything but the world is the same for every run: check it once, here,
     # so a bad task, tree or scene is a usage error and not N errored runs.
@@ -391,6 +393,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         tree_file=spec.tree_file,
         scene_file=spec.scene_file,
         controller=spec.controller,
+        manual=spec.manual,
+        operator=AutoOperator() if spec.manual else None,
     )
     seeds = range(args.first_seed, args.first_seed + runs)
     name = args.task or Path(args.tree).stem
@@ -670,6 +674,12 @@ def _parser() -> argparse.ArgumentParser:
         "--max-time", type=number("s", above=0.0), default=600.0, help="time limit of a run, s"
     )
     camp.add_argument("--leaves", **leaves)  # type: ignore[arg-type]
+    camp.add_argument(
+        "--manual",
+        action="store_true",
+        help="operator mode: the simulated person moves the arm, each step confirmed at once "
+        "(as run --manual --operator auto)",
+    )
     camp.add_argument("--out", help="campaign folder (default runs/<time>-campaign-<task>)")
     camp.add_argument("--json", action="store_true", help="print the summary JSON, no progress")
     camp.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -37,6 +37,8 @@ class CampaignSpec:
         max_time_s: Time limit of one run, s of sim time.
         leaf_modules: Modules of users' leaves (``--leaves``), registered in
             each worker before its tree loads.
+        manual: Operator mode (Sec. V-C): the simulated person moves the arm
+            for every motion, each step confirmed at once (``--operator auto``).
     """
 
     task: str = "tube-routine"
@@ -46,6 +48,7 @@ class CampaignSpec:
     scene_file: str | None = None
     max_time_s: float = 600.0
     leaf_modules: tuple[str, ...] = ()
+    manual: bool = False
 
     def reproduce(self, seed: int) -> str:
         """The command that reruns the world of ``seed`` on its own, with its run folder."""
@@ -60,6 +63,8 @@ class CampaignSpec:
             words += ["--max-time", f"{self.max_time_s:g}"]
         for module in self.leaf_modules:
             words += ["--leaves", module]
+        if self.manual:
+            words += ["--manual", "--operator", "auto"]
         return shlex.join(words)
 
 
@@ -79,6 +84,7 @@ def run_draw(spec: CampaignSpec, seed: int) -> Row:
 
 
 def _run(spec: CampaignSpec, seed: int, wall0: float) -> Row:
+    from cavs_tasks.drivers.sim.person import AutoOperator
     from cavs_tasks.runtime.runner import RunSettings
     from cavs_tasks.runtime.session import sim_runner
     from cavs_tasks.task.scene import load_scene
@@ -98,6 +104,8 @@ def _run(spec: CampaignSpec, seed: int, wall0: float) -> Row:
         controller=spec.controller,
         settings=RunSettings(max_time_s=spec.max_time_s),
         draw=draw,
+        manual=spec.manual,
+        operator=AutoOperator() if spec.manual else None,
     )
     result = runner.run()
     verdict = result.verdict
