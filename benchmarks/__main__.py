@@ -19,6 +19,7 @@ BENCHMARKS = (
     "bench_frame_gaps",
     "bench_recording",
     "bench_campaign",
+    "bench_operator",
 )
 
 
