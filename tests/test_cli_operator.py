@@ -107,12 +107,16 @@ def test_ctrl_c_at_a_prompt_stops_safely_writes_the_run_folder_and_exits_1(
 ) -> None:
     term = Terminal(["run", "tube-routine", "--manual", "--no-mcap", "--out", str(tmp_path)])
     term.wait_for(PROMPT)
+    asked = time.monotonic()
     time.sleep(0.3)  # at the prompt, waiting at wall pace
     term.send(b"\x03")
     code = term.finish()
+    waited_wall = time.monotonic() - asked
     assert code == 1, term.out.decode(errors="replace")[-3000:]
     summary = json.loads((tmp_path / "summary.json").read_text(encoding="utf-8"))
     assert summary["stopped"] == "interrupted (Ctrl-C)"
+    # the simulated clock ran at wall pace while the prompt waited (free, about 100x)
+    assert 0.25 <= summary["operator_wait_s"] <= waited_wall
     assert summary["active_step"] == "Grasp"
     assert (tmp_path / "trace.csv").exists() and (tmp_path / "transitions.csv").exists()
 
