@@ -14,7 +14,8 @@ wrist zeroed and an SC hold squeezed as the pull rises: :class:`TareWrist`,
 :class:`PullReaction`.
 
 Drivers arrive through ``setup(**kwargs)``: ``robot``, ``friction``,
-``planner``, ``operator`` (and optionally ``thresholds``). Blackboard keys are
+``planner``, ``operator`` (and optionally ``thresholds``; ``hands`` and
+``operator_timeout_s`` for operator steps). Blackboard keys are
 listed in :mod:`cavs_tasks.behaviours.keys`. Importing this package registers
 every leaf's XML tag with py_trees' ports registry.
 """

@@ -18,8 +18,10 @@ with :class:`TypedPorts` (py_trees' :class:`~py_trees.ports.PortsMixin`):
   ``friction`` (:class:`~cavs_tasks.drivers.base.FrictionLoop`), ``planner``
   (:class:`~cavs_tasks.behaviours.motions.MotionPlanner`), ``operator``
   (:class:`~cavs_tasks.drivers.base.Operator`) and, optionally,
-  ``thresholds`` (:class:`~cavs_tasks.model.modes.ModeThresholds`). Each
-  behaviour takes the ones it needs and ignores the rest.
+  ``thresholds`` (:class:`~cavs_tasks.model.modes.ModeThresholds`) and, for
+  operator steps, ``hands`` (an :class:`~cavs_tasks.drivers.base.Arm` moved
+  by a simulated person) and ``operator_timeout_s``. Each behaviour takes the
+  ones it needs and ignores the rest.
 - Subclasses implement :meth:`begin` (the start of an activation),
   :meth:`poll` (one non-blocking tick) and :meth:`end` (termination). The
   base wraps them so that no exception escapes a tick: a fault becomes

@@ -31,9 +31,7 @@ def path(seed: int = 0, settings: PersonSettings | None = None, waypoints=(TARGE
 def test_placement_error_is_gaussian_per_axis_with_the_stated_sigmas() -> None:
     rng = np.random.default_rng(1)
     settings = PersonSettings()
-    paths = [
-        hand_path(START, [TARGET], 0.1, settings, rng, *LIMITS).placement for _ in range(4000)
-    ]
+    paths = [hand_path(START, [TARGET], 0.1, settings, rng, *LIMITS).placement for _ in range(4000)]
     pos = np.array([p.error_m for p in paths])
     rot = np.array([p.error_rad for p in paths])
     # a normal truncated at 3 sigma has sd 0.9866 sigma; 4000 draws: sd of the sd about 1.1 %
@@ -68,7 +66,7 @@ def test_the_correction_leaves_the_stated_residual_of_each_axis() -> None:
     assert r == pytest.approx(tuple(0.25 * v for v in e), abs=1e-15)
     assert p.placement.after_correction[0] == pytest.approx(0.25 * p.placement.before_correction[0])
     # before the correction the hand is off by the whole error, at the end by the residual
-    first, pause, correction = p.strokes
+    first, pause, _ = p.strokes
     before = p.pose_at(first.duration_s + pause.duration_s / 2)[0]
     end = p.pose_at(p.duration_s)[0]
     assert np.allclose(np.subtract(before, TARGET.position), e, atol=1e-12)
@@ -89,7 +87,7 @@ def test_a_final_descent_is_corrected_above_it_as_a_hook_over_a_pin() -> None:
     over = Pose((0.23, 0.035, 0.025))
     down = Pose((0.23, 0.035, 0.009))
     p = path(seed=7, waypoints=(Pose((0.40, 0.0, 0.025)), over, down), speed=0.015)
-    first, pause, correction, lower = p.strokes
+    *_, lower = p.strokes
     # the hand starts down only after the correction, with the residual kept
     top = np.subtract(p.pose_at(lower.start_s)[0], over.position)
     assert np.allclose(top, p.placement.residual_m, atol=1e-12)
@@ -157,5 +155,5 @@ def test_scaled_settings_scale_both_sigmas_only() -> None:
     assert double.position_sigma_m == pytest.approx(0.002)
     assert double.angle_sigma_rad == pytest.approx(math.radians(3.0))
     assert double.correction_residual == PersonSettings().correction_residual
-    with pytest.raises(ConfigError, match="scaled.k"):
+    with pytest.raises(ConfigError, match=r"scaled\.k"):
         PersonSettings().scaled(-1.0)
