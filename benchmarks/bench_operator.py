@@ -19,6 +19,7 @@ fails on a figure; it reports them.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import time
@@ -34,9 +35,15 @@ from cavs_tasks.drivers.sim.person import AutoOperator, SimulatedPerson
 from cavs_tasks.runtime.session import sim_runner
 
 
-def one_scale(task: str, scale: float, runs: int) -> dict[str, Any]:
-    """``runs`` seeded manual runs of ``task`` with the person's sigmas times ``scale``."""
-    person = PersonSettings().scaled(scale)
+def one_scale(task: str, scale: float, runs: int, residual: float | None = None) -> dict[str, Any]:
+    """``runs`` seeded manual runs of ``task`` with the person's sigmas times ``scale``.
+
+    ``residual``: the correction's residual instead of the default (1: no correction).
+    """
+    base = PersonSettings()
+    if residual is not None:
+        base = dataclasses.replace(base, correction_residual=residual)
+    person = base.scaled(scale)
     successes, failures = 0, Counter[str]()
     before, after = [], []
     wall0 = time.perf_counter()
@@ -57,6 +64,7 @@ def one_scale(task: str, scale: float, runs: int) -> dict[str, Any]:
     b, a = np.array(before), np.array(after)
     return {
         "scale": scale,
+        "correction_residual": person.correction_residual,
         "sigma_mm": round(person.position_sigma_m * 1000, 3),
         "sigma_deg": round(math.degrees(person.angle_sigma_rad), 3),
         "runs": runs,
@@ -77,16 +85,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--task", default="tube-routine")
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--scales", type=float, nargs="+", default=[0.5, 1.0, 2.0])
+    parser.add_argument(
+        "--residual", type=float, default=None, help="the correction's residual (1: none)"
+    )
     parser.add_argument("--out", type=Path, default=None, help="write the report as JSON")
     args = parser.parse_args(argv)
     report = []
     for scale in args.scales:
-        row = one_scale(args.task, scale, args.runs)
+        row = one_scale(args.task, scale, args.runs, args.residual)
         report.append(row)
         low, high = row["wilson95"]
         print(
             f"{args.task} --manual --operator auto, sigma x{scale:g} "
-            f"({row['sigma_mm']} mm, {row['sigma_deg']} deg): "
+            f"({row['sigma_mm']} mm, {row['sigma_deg']} deg; residual "
+            f"{row['correction_residual']:g}): "
             f"{row['successes']}/{row['runs']} succeed ({100 * row['rate']:.1f} %, "
             f"95 % Wilson {low:.3f}-{high:.3f}); placement p95 {row['placement_mm_p95_before']} mm "
             f"before the correction, {row['placement_mm_p95_after']} mm / "
