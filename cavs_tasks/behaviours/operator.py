@@ -19,8 +19,12 @@ carries the motion it replaces (``motion=``):
   simulator), the confirmation starts the motion with those hands: the
   motion's own leaf runs, so a sensing motion (``SlideUntil``) still watches
   its condition and stops the person when it is met. Without hands (the real
-  robot) the person moved the arm before confirming, and the confirmation
-  ends the step.
+  robot) the person moved the arm before confirming (freedrive or the teach
+  pendant): the step shows the live distance from the TCP to the target in
+  its feedback, and a confirmation passes only with the TCP within the
+  tolerance (``operator_tolerance`` setup argument,
+  ``RunSettings.operator_tolerance_mm`` / ``_deg``); outside it the step
+  refuses, says how far off the TCP is, and asks again.
 
 An optional operator timeout (the ``operator_timeout_s`` setup argument,
 ``RunSettings.operator_timeout_s``, ``--operator-timeout``) fails a step
@@ -50,7 +54,14 @@ from cavs_tasks.behaviours.motions import Motion, MotionPlanner
 from cavs_tasks.drivers.base import Arm, Operator, Pose, Robot
 from cavs_tasks.errors import CavsError, ConfigError
 
-__all__ = ["OperatorStep", "distance_readout"]
+__all__ = ["OPERATOR_TOLERANCE", "OperatorStep", "distance_readout"]
+
+#: How close the TCP must be to an operator step's target, (m, rad), for a person's
+#: confirmation to pass when the person moved the arm (the robot; no simulated hands).
+#: Not in the paper. 2 mm: below the 2.5 mm a hook may miss its pin by and still seat
+#: (the simulator's pin placement); 3 deg: twice the simulated person's 1.5 deg sigma
+#: before its correction.
+OPERATOR_TOLERANCE = (0.002, math.radians(3.0))
 
 
 class _Phase(Enum):
@@ -85,8 +96,9 @@ class OperatorStep(CavsBehaviour):
         motion: The arm motion this step stands for in a manual run, or None.
 
     Setup kwargs: ``operator``; with a motion also ``robot`` and ``planner``;
-    optionally ``hands`` (an Arm moved by a simulated person) and
-    ``operator_timeout_s`` (s, None for no limit).
+    optionally ``hands`` (an Arm moved by a simulated person),
+    ``operator_timeout_s`` (s, None for no limit) and ``operator_tolerance``
+    ((m, rad), the distance gate without hands; default :data:`OPERATOR_TOLERANCE`).
     """
 
     PORTS = inputs(
@@ -113,6 +125,8 @@ class OperatorStep(CavsBehaviour):
         self._planner: MotionPlanner | None = None
         self._hands: Arm | None = None
         self._timeout_s: float | None = None
+        self._tolerance = OPERATOR_TOLERANCE
+        self._prompt = ""
         self._phase = _Phase.IDLE
         self._asked_at = 0.0
         self.target: Pose | None = None
@@ -136,6 +150,18 @@ class OperatorStep(CavsBehaviour):
                 timeout,
             )
         self._timeout_s = None if timeout is None else float(timeout)
+        tolerance = kwargs.get("operator_tolerance", OPERATOR_TOLERANCE)
+        if not (
+            isinstance(tolerance, tuple)
+            and len(tolerance) == 2
+            and all(isinstance(v, int | float) and math.isfinite(v) and v > 0 for v in tolerance)
+        ):
+            raise ConfigError(
+                f"{self.name}.setup(operator_tolerance=...)",
+                "(position m, angle rad), both positive",
+                tolerance,
+            )
+        self._tolerance = (float(tolerance[0]), float(tolerance[1]))
         if kwargs.get("robot") is not None or self.motion is not None:
             self._robot = require(self.name, kwargs, "robot", Robot)
         if self.motion is None:
@@ -164,6 +190,7 @@ class OperatorStep(CavsBehaviour):
             prompt += self._readout()
         self._phase = _Phase.WAITING
         self._asked_at = self._now()
+        self._prompt = prompt
         self._operator.request(prompt)
         self.feedback_message = f"operator: {prompt}"
 
@@ -198,13 +225,49 @@ class OperatorStep(CavsBehaviour):
                         f"operator: no confirmation within the operator timeout of "
                         f"{self._timeout_s:g} s"
                     )
+                self._show_distance()
                 return Status.RUNNING
             if self._hands is None or self.motion is None:
+                refusal = self._refusal()
+                if refusal:
+                    self._operator.request(f"{self._prompt} -- {refusal}")
+                    self.feedback_message = f"operator: {refusal}"
+                    return Status.RUNNING
                 self._phase = _Phase.IDLE
                 self.feedback_message = "operator: confirmed"
                 return Status.SUCCESS
             self._phase = _Phase.MOVING
         return self._move()
+
+    def _gated(self) -> bool:
+        """Whether a confirmation must find the TCP at the target (a person's own motion)."""
+        return self._hands is None and self.target is not None and self._robot is not None
+
+    def _show_distance(self) -> None:
+        """The live distance to the target in the feedback, while the person moves the arm."""
+        if not self._gated():
+            return
+        assert self._robot is not None and self.target is not None
+        d, a = distance_readout(self._robot.arm.pose(), self.target)
+        self.feedback_message = (
+            f"operator: {self._prompt} (now {d * 1000:.1f} mm and {math.degrees(a):.1f} deg "
+            "from the target)"
+        )
+
+    def _refusal(self) -> str:
+        """Why a confirmation cannot pass yet (the TCP outside the tolerance), or ''."""
+        if not self._gated():
+            return ""
+        assert self._robot is not None and self.target is not None
+        d, a = distance_readout(self._robot.arm.pose(), self.target)
+        max_d, max_a = self._tolerance
+        if d <= max_d and a <= max_a:
+            return ""
+        return (
+            f"not confirmed: the TCP is {d * 1000:.1f} mm and {math.degrees(a):.1f} deg from "
+            f"the target, beyond the tolerance of {max_d * 1000:g} mm and "
+            f"{math.degrees(max_a):g} deg; move closer, then confirm again"
+        )
 
     def _move(self) -> Status:
         """Tick the motion, moved by the person's hands."""

@@ -26,7 +26,7 @@ from typing import Any, Protocol, runtime_checkable
 import py_trees
 from py_trees.common import Status
 
-from cavs_tasks.behaviours.operator import OperatorStep
+from cavs_tasks.behaviours.operator import OPERATOR_TOLERANCE, OperatorStep
 from cavs_tasks.drivers.base import Arm, Operator, Robot
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.runtime.friction_loop import FrictionModeLoop
@@ -105,6 +105,9 @@ class RunSettings:
             a step waits); None waits for ever (Ctrl-C still stops the run).
             Not in the paper; none by default, since a person may take as
             long as they need.
+        operator_tolerance: How close the TCP must be to an operator step's
+            target, (m, rad), for a person's confirmation to pass on the
+            robot (the distance gate; see :data:`OPERATOR_TOLERANCE`).
 
     Raises:
         ConfigError: For an operator timeout that is not None or a positive
@@ -116,6 +119,7 @@ class RunSettings:
     settle_s: float = 0.5
     loop_oversample: int = 1
     operator_timeout_s: float | None = None
+    operator_tolerance: tuple[float, float] = OPERATOR_TOLERANCE
 
     def __post_init__(self) -> None:
         t = self.operator_timeout_s
@@ -218,6 +222,7 @@ class Runner:
             kwargs["operator"] = self.operator
         if self.operator_steps:
             kwargs["operator_timeout_s"] = self.settings.operator_timeout_s
+            kwargs["operator_tolerance"] = self.settings.operator_tolerance
             if self.hands is not None:
                 kwargs["hands"] = self.hands
         self.tree.setup(**kwargs)

@@ -159,6 +159,10 @@ class FakeArm:
         """Start a motion to ``target``."""
         self.move_along([target], speed)
 
+    def place(self, pose: Pose) -> None:
+        """Put the TCP at ``pose`` as a person's hands would (freedrive): no motion, no call."""
+        self._pose = pose
+
     def move_along(self, waypoints: Sequence[Pose], speed: float) -> None:
         """Start a motion through ``waypoints``.
 

@@ -10,6 +10,7 @@ import math
 import re
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 from py_trees.behaviours import Running
@@ -17,7 +18,7 @@ from py_trees.common import Status
 from py_trees.trees import setup
 
 from cavs_tasks.behaviours import MoveTo, OperatorStep
-from cavs_tasks.drivers.base import Clock
+from cavs_tasks.drivers.base import Clock, Pose
 from cavs_tasks.drivers.sim import SimBackend, SimWorld
 from cavs_tasks.drivers.sim.person import AutoOperator
 from cavs_tasks.errors import ConfigError, SafetyLimitError
@@ -204,15 +205,89 @@ def test_a_confirmed_step_has_the_simulated_person_move_the_arm_to_its_target() 
     )
 
 
-def test_without_hands_the_confirmation_ends_the_step_and_nothing_moves() -> None:
-    # the real robot: the person moved the arm before confirming
+def _robot_step() -> tuple[Any, OperatorStep]:
+    """A step whose person moves the arm (no simulated hands), as on the robot."""
     robot = make_robot(confirm_after=1)
-    planner = Planner(load_scene())
     step = OperatorStep(motion=MoveTo("pregrasp", name="ToPregrasp"))
-    setup(step, **robot.setup_kwargs(planner))
-    assert [r.status for r in tick_n(step, 2, clock=robot.clock, dt=DT)] == [R, S]
+    setup(step, **robot.setup_kwargs(Planner(load_scene())))
+    return robot, step
+
+
+def test_without_hands_a_confirmation_at_the_target_ends_the_step_and_nothing_moves() -> None:
+    # the real robot: the person moved the arm (freedrive) before confirming
+    robot, step = _robot_step()
+    assert [r.status for r in tick_n(step, 1, clock=robot.clock, dt=DT)] == [R]
+    assert step.target is not None
+    robot.arm.place(step.target)
+    assert [r.status for r in tick_n(step, 1, clock=robot.clock, dt=DT)] == [S]
     assert robot.arm.calls == []
     assert step.feedback_message == "operator: confirmed"
+
+
+def test_a_confirmation_away_from_the_target_is_refused_with_the_distance() -> None:
+    robot, step = _robot_step()
+    tick_n(step, 1, clock=robot.clock, dt=DT)
+    assert step.target is not None
+    away = math.dist(robot.arm.pose().position, step.target.position) * 1000
+    # confirmed (after one step) with the TCP where it started: refused, asked again
+    assert [r.status for r in tick_n(step, 3, clock=robot.clock, dt=DT)] == [R, R, R]
+    assert re.search(
+        rf"not confirmed: the TCP is {away:.1f} mm and 180.0 deg from the target, beyond the "
+        r"tolerance of 2 mm and 3 deg; move closer, then confirm again$",
+        robot.operator.prompts[-1],
+    )
+    assert len(robot.operator.prompts) >= 2
+    # 1.5 mm off along x: inside the 2 mm tolerance, so the next confirmation passes
+    target = step.target
+    robot.arm.place(Pose((target.position[0] + 0.0015, *target.position[1:]), target.orientation))
+    assert [r.status for r in tick_n(step, 1, clock=robot.clock, dt=DT)] == [S]
+
+
+@pytest.mark.parametrize(
+    ("dx_m", "turn_deg", "passes", "readout"),
+    [
+        (0.003, 0.0, False, "3.0 mm and 0.0 deg"),  # the position alone refuses
+        (0.0, 5.0, False, "0.0 mm and 5.0 deg"),  # the angle alone refuses
+        (0.0019, 2.9, True, ""),  # both inside
+    ],
+)
+def test_each_bound_of_the_tolerance_alone_decides(
+    dx_m: float, turn_deg: float, passes: bool, readout: str
+) -> None:
+    robot, step = _robot_step()
+    tick_n(step, 1, clock=robot.clock, dt=DT)
+    assert step.target is not None
+    half = math.radians(turn_deg) / 2  # a turn about z, (w, x, y, z) quaternions
+    w, x, y, z = step.target.orientation
+    c, s = math.cos(half), math.sin(half)
+    turned = (c * w - s * z, c * x - s * y, c * y + s * x, c * z + s * w)
+    p = step.target.position
+    robot.arm.place(Pose((p[0] + dx_m, p[1], p[2]), turned))
+    status = tick_n(step, 1, clock=robot.clock, dt=DT)[0].status
+    assert status is (S if passes else R)
+    if not passes:
+        assert f"not confirmed: the TCP is {readout} from the target" in robot.operator.prompts[-1]
+
+
+def test_the_live_distance_follows_the_arm_while_the_step_waits() -> None:
+    robot = make_robot(confirm_after=None)
+    step = OperatorStep(motion=MoveTo("pregrasp", name="ToPregrasp"))
+    setup(step, **robot.setup_kwargs(Planner(load_scene())))
+    tick_n(step, 2, clock=robot.clock, dt=DT)
+    assert step.target is not None
+    far = step.feedback_message
+    robot.arm.place(step.target)
+    tick_n(step, 1, clock=robot.clock, dt=DT)
+    assert far != step.feedback_message
+    assert step.feedback_message.endswith("(now 0.0 mm and 0.0 deg from the target)")
+
+
+@pytest.mark.parametrize("bad", [(0.0, 0.1), (0.002,), (float("nan"), 0.1), "2 mm"])
+def test_the_operator_tolerance_is_checked(bad: Any) -> None:
+    robot = make_robot()
+    step = OperatorStep(motion=MoveTo("pregrasp", name="ToPregrasp"))
+    with pytest.raises(ConfigError, match=r"ToPregrasp\.setup\(operator_tolerance=\.\.\.\)"):
+        setup(step, **{**robot.setup_kwargs(Planner(load_scene())), "operator_tolerance": bad})
 
 
 def test_an_operator_steps_target_outside_the_workspace_is_refused_at_preflight() -> None:
