@@ -16,6 +16,7 @@ from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 from py_trees.trees import setup
 
+from cavs_tasks.behaviours import OperatorStep
 from cavs_tasks.control import ConvergenceRule
 from cavs_tasks.drivers.base import FINGERS, Finger, Pose
 from cavs_tasks.model.modes import FrictionMode
@@ -243,7 +244,17 @@ def test_xml_and_python_routines_tick_identically(planner: Planner) -> None:
 
 def test_manual_routine_runs_on_operator_confirmations(planner: Planner) -> None:
     robot = rig(planner, start=planner.resolve_pose("home"), confirm_after=2)
-    records = run_routine(planner, tube_routine(planner, manual=True), robot)
+    root = tube_routine(planner, manual=True)
+
+    def freedrive(now: float) -> None:
+        # the person moves the arm by hand onto each waiting step's target; a
+        # confirmation passes only there (the distance gate)
+        for node in root.iterate():
+            if isinstance(node, OperatorStep) and node.awaiting_operator and node.target:
+                robot.arm.place(node.target)
+
+    robot.clock.on_advance(freedrive)
+    records = run_routine(planner, root, robot)
     assert records[-1].status is S
     assert robot.arm.calls == []  # the arm is moved by hand
     assert len(robot.operator.prompts) == 9
