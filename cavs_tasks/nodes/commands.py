@@ -56,6 +56,13 @@ def add_sim_node_arguments(parser: argparse.ArgumentParser) -> None:
         help="stop after this many seconds of sim time (default: run until SIGINT or SIGTERM)",
     )
     parser.add_argument(
+        "--camera-latency",
+        type=number("s", minimum=0.0, most=0.5),
+        default=0.0,
+        help="publish each frame this long after its capture, s of sim time, stamped with "
+        "its capture time (default 0; a real camera and its transport take 0-67 ms)",
+    )
+    parser.add_argument(
         "--no-camera",
         action="append",
         choices=("left", "right"),

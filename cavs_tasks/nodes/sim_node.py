@@ -130,6 +130,9 @@ class SimNodeOptions:
         height: Camera height, px.
         duration_s: Stop after this much sim time, s (None: run until signalled).
         cameras_off: Cameras that publish nothing (an unplugged camera, for tests).
+        camera_latency_s: Time from a frame's capture to its publication, s of sim
+            time, in [0, 1) (the simulator's ``CameraSettings.latency_s``): frames
+            keep their capture stamps and go out late, as a real camera's do.
     """
 
     config: Ros2Config
@@ -142,6 +145,7 @@ class SimNodeOptions:
     height: int = 240
     duration_s: float | None = None
     cameras_off: tuple[Finger, ...] = ()
+    camera_latency_s: float = 0.0
 
     @property
     def uses_sim_time(self) -> bool:
@@ -477,6 +481,7 @@ def _sim_config(options: SimNodeOptions) -> SimConfig:
             height=options.height,
             rate_hz=cfg.camera_rate_hz,
             noise_sigma=base.camera.noise_sigma,
+            latency_s=options.camera_latency_s,
         ),
     )
 
@@ -501,6 +506,7 @@ def options_from_args(args: argparse.Namespace) -> SimNodeOptions:
         height=height,
         duration_s=args.duration,
         cameras_off=tuple(Finger(f) for f in args.no_camera or ()),
+        camera_latency_s=args.camera_latency,
     )
 
 

@@ -43,6 +43,7 @@ from cavs_tasks.drivers.ros2.backend import Ros2Backend
 from cavs_tasks.drivers.ros2.config import load_config
 from cavs_tasks.drivers.ros2.qos import qos_profile
 from cavs_tasks.errors import StaleDataError
+from cavs_tasks.model import DEFAULT_OVERLOAD
 from cavs_tasks.recording import RecordingOptions
 from cavs_tasks.runtime.session import ros2_runner
 from cavs_tasks.task.scene import load_scene
@@ -140,6 +141,47 @@ def test_the_closed_routine_succeeds_over_ros2_with_the_wrist_wrench(tmp_path: P
     assert result.verdict is not None and result.verdict.success
     kinds = [e.kind for e in result.verdict.events]
     assert kinds.count("hook_b_on") == 1 and "hook_b_off" not in kinds
+
+
+@pytest.mark.timeout(200)
+def test_frames_two_periods_late_over_dds_neither_overload_nor_stop_the_loop(
+    tmp_path: Path,
+) -> None:
+    # Issue 16, item 2: sim-node publishes each frame 67 ms (two camera periods) after its
+    # capture, stamped with the capture, on top of DDS's own delay. The loop steps each
+    # frame from the finger position at its capture, so the dead-beat SC steps land where
+    # r_img will be, not past it: the task succeeds with no overload stop.
+    cfg = config_file(tmp_path, True)
+    latency = 2 / 30.0
+    with (
+        sim_node(
+            tmp_path,
+            "--sim-time",
+            "--time-scale",
+            "1",
+            "--config",
+            str(cfg),
+            "--camera-latency",
+            f"{latency:.4f}",
+        ) as sim,
+        observer() as peer,
+    ):
+        r_img = {
+            f: record(peer, Float64, f"/fingertip/{f.value}/r_img", depth=5000) for f in FINGERS
+        }
+        runner, backend = ros2_runner(task="slide-to-regrasp", config_file=str(cfg))
+        try:
+            result = runner.run()
+        finally:
+            backend.close()
+        assert sim.terminate() == 0
+    assert result.outcome == "success", result.reasons
+    assert result.stopped == ""
+    limit = DEFAULT_OVERLOAD.hold_r_img  # the loop stops a run above it
+    peaks = {f: max(m.data for m in rec.all()) for f, rec in r_img.items()}
+    print(f"\nlate frames: peak r_img {peaks}, hold limit {limit:.3f}, {result.frames} frames used")
+    assert all(p < limit for p in peaks.values()), (peaks, limit)
+    assert all(p > 0.9 for p in peaks.values()), peaks  # SC was reached (r_img about 1)
 
 
 def _running(root: py_trees.behaviour.Behaviour, name: str) -> bool:
