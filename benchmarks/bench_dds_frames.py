@@ -114,6 +114,14 @@ CONFIGS: tuple[Config, ...] = (
         _TWO_HOST_ENV,
     ),
     Config(
+        "large_data_cdr",
+        "shipped large_data.xml, reliable keep-last-1, CDR bytes both sides",
+        "image",
+        "reliable",
+        _TWO_HOST_ENV,
+        raw=True,
+    ),
+    Config(
         "camera_r_img",
         "r_img computed camera-side, 3 float64 per frame, Fast DDS defaults, reliable",
         "r_img",
