@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import select
+import signal
 import sys
 import time
 from collections.abc import Sequence
@@ -323,6 +324,10 @@ def _operator_for(args: argparse.Namespace, verbose: bool) -> Any:
             "or --operator auto",
             "standard input that is not a terminal",
         )
+    # Ctrl-C at a prompt is the person's safe stop. A process started from a shell that
+    # ran it in the background inherits an ignored SIGINT, and Python then installs no
+    # KeyboardInterrupt handler: install it, since a person at this terminal expects one.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     return StdinOperator("press Enter and the simulated person moves the arm there")
 
 

@@ -12,6 +12,7 @@ import json
 import os
 import re
 import select
+import signal
 import subprocess
 import sys
 import termios
@@ -37,6 +38,9 @@ class Terminal:
         def controlling_terminal() -> None:  # so that ^C is the terminal's SIGINT
             os.setsid()
             fcntl.ioctl(0, termios.TIOCSCTTY, 0)
+            # Started as from a shell that ran it in the background (as CI may): SIGINT
+            # ignored, which survives exec. The CLI must make ^C work at its prompts anyway.
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
 
         env = {**os.environ, "PYTHONPATH": str(ROOT)}
         self.proc = subprocess.Popen(
