@@ -21,7 +21,7 @@ from typing import NamedTuple, Protocol, runtime_checkable
 import numpy as np
 import numpy.typing as npt
 
-from cavs_tasks.errors import ConfigError
+from cavs_tasks.errors import ConfigError, FrameError
 from cavs_tasks.model.fingers import FINGERS, Finger, FingerLimits
 from cavs_tasks.model.modes import FrictionMode
 
@@ -136,17 +136,29 @@ class MotionStatus:
 
 @dataclass(frozen=True)
 class Frame:
-    """One fingertip camera frame.
+    """One fingertip camera frame: its image, or its red area measured at the camera.
 
     Args:
-        image: H x W x 3 uint8 BGR image.
+        image: H x W x 3 uint8 BGR image; None for a frame measured at the
+            camera (``red_area_px`` set instead).
         stamp: Capture time on the robot's clock, s.
         seq: Frame counter, increasing by one per captured frame on each camera.
+        red_area_px: The frame's red area measured at the camera (the
+            detector of :mod:`cavs_tasks.perception` run on the camera side), px;
+            None for an image frame, which the friction loop measures itself.
+
+    Raises:
+        FrameError: If the frame has neither an image nor a red area.
     """
 
-    image: npt.NDArray[np.uint8] = field(repr=False)
+    image: npt.NDArray[np.uint8] | None = field(repr=False)
     stamp: float
     seq: int
+    red_area_px: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.image is None and self.red_area_px is None:
+            raise FrameError("frame", "an image or a red area measured at the camera", None)
 
 
 class Wrench(NamedTuple):

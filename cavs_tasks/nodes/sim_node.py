@@ -372,6 +372,7 @@ class SimNode:
             frame = self.world.cameras.latest(f)
             if frame is not None and frame.seq != last_seq[f]:
                 last_seq[f] = frame.seq
+                assert frame.image is not None  # the simulator renders images
                 data = image_to_cdr(frame.image, self._stamp(frame.stamp), f"fingertip_{f.value}")
                 self._image_pubs[f].publish(data)
         if not states_due:

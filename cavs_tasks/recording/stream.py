@@ -229,7 +229,7 @@ class RunRecording:
             frame = robot.cameras.latest(f)
             if frame is not None and frame.seq != self._seq[f]:
                 self._seq[f] = frame.seq
-                if writing:
+                if writing and frame.image is not None:  # measured at the camera: no image
                     self._put(self._image, f, frame.stamp, frame.image)
             state = self.friction.state(f)
             if state.stamp != self._stamp[f] and state.stamp == state.stamp:

@@ -6,7 +6,12 @@ through that finger's :class:`~cavs_tasks.perception.sensor.FingertipSensor`
 (red area over the SC reference, eq. (11): r_img = w_img / w_SCimg, and the
 one contact rule), and lets
 :class:`~cavs_tasks.control.FrictionModeControl` step the finger toward the
-target mode the tree asked for.
+target mode the tree asked for. A frame measured at the camera (its
+``red_area_px`` set, no image: ``cameras.measure: camera`` over ROS 2) skips
+the detector; its area goes through the same ``from_area`` and the loop's own
+SC reference. A frame the loop cannot read (an image of the wrong size, an
+area that is NaN or negative) stops the loop with the reason, like a stale
+camera.
 
 Capture-time stepping: every step the loop keeps the gripper's measured
 finger positions with their stamps (:class:`~cavs_tasks.runtime.positions.PositionHistory`;
@@ -48,7 +53,13 @@ from cavs_tasks.drivers.base import (
     Robot,
     StampedGripper,
 )
-from cavs_tasks.errors import ConfigError, SafetyLimitError, StaleDataError
+from cavs_tasks.errors import (
+    ConfigError,
+    FrameError,
+    ModelInputError,
+    SafetyLimitError,
+    StaleDataError,
+)
 from cavs_tasks.model.modes import FrictionMode, ModeThresholds
 from cavs_tasks.perception.detector import RedAreaDetector
 from cavs_tasks.perception.sensor import DEFAULT_CONTACT_R, FingertipSensor
@@ -303,11 +314,15 @@ class FrictionModeLoop:
             self._seq[f] = frame.seq
             self.frames_used += 1
             sensor = self._sensors[f]
-            area = sensor.red_area(frame.image)
-            self._area[f] = (area, frame.stamp)
-            if sensor.sc_area_px is None:
+            try:
+                area = _red_area(sensor, frame)
+                self._area[f] = (area, frame.stamp)
+                if sensor.sc_area_px is None:
+                    continue
+                r, _, contact = sensor.from_area(area)
+            except (FrameError, ModelInputError) as exc:
+                self._stop(f, f"{f.value} camera frame refused: {exc}")
                 continue
-            r, _, contact = sensor.from_area(area)
             if r > self._hold_r_img:
                 limit = self._hold_r_img
                 self._stop(f, f"{f} r_img {r:.2f} above the overload limit {limit:.3f}")
@@ -399,3 +414,15 @@ class FrictionModeLoop:
         if self.fault is None:
             self.fault = LoopFault(finger, reason)
             self.hold()
+
+
+def _red_area(sensor: FingertipSensor, frame: Frame) -> float:
+    """The frame's red area, px: the camera's measurement if it has one, else ``sensor``'s.
+
+    Raises:
+        FrameError: If an image frame is invalid or not of the calibrated size.
+    """
+    if frame.red_area_px is not None:
+        return frame.red_area_px
+    assert frame.image is not None  # a Frame holds an image or a red area
+    return sensor.red_area(frame.image)

@@ -64,6 +64,7 @@ def test_defaults_follow_the_design_topic_table_and_ur_conventions() -> None:
     assert cfg.qos.depth == 1
     assert cfg.qos.images == "reliable"
     assert cfg.wake_on_frames is True
+    assert cfg.camera_measure == "frames"  # the backend measures the images itself
 
 
 def test_qos_names_are_those_of_the_qos_module() -> None:
@@ -95,6 +96,7 @@ def test_a_user_file_overrides_only_its_keys(tmp_path: Path) -> None:
         ({"arm": {"max_speed_m_s": -1.0}}, "ros2.arm.max_speed_m_s", "-1.0"),
         ({"arm": {"joint_names": ["a", "b"]}}, "ros2.arm.joint_names", "6 different"),
         ({"qos": {"images": "fast"}}, "ros2.qos.images", "reliable"),
+        ({"cameras": {"measure": "gpu"}}, "ros2.cameras.measure", "frames"),
         ({"qos": {"depth": 0}}, "ros2.qos.depth", "[1, 100]"),
         ({"topics": {"image": "/cam/image"}}, "ros2.topics.image", "{finger}"),
         ({"topics": {"tree": "not a name"}}, "ros2.topics.tree", "ROS 2 name"),

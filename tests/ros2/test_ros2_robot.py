@@ -20,6 +20,7 @@ import pytest
 pytest.importorskip("rclpy")
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import Vector3, Vector3Stamped
 from rclpy.exceptions import InvalidHandle
 from ros2_helpers import (
     FakeRobot,
@@ -32,7 +33,7 @@ from ros2_helpers import (
 )
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Image
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, Header
 from trajectory_msgs.msg import JointTrajectory
 
 from cavs_tasks.drivers.base import FINGERS, Finger, MotionState, Pose, StampedGripper
@@ -557,6 +558,136 @@ def test_in_sim_time_a_clock_message_past_t_ends_the_wait(make_backend: Any, pee
     timer.join()
     assert backend.clock.now() >= 40.0
     assert time.monotonic() - started < 1.0
+
+
+# -- red areas measured at the camera (cameras.measure: camera) ----------------------------
+
+#: SC reference areas of the loop's own calibration in these tests, px.
+LOOP_REFERENCES = {Finger.LEFT: 400.0, Finger.RIGHT: 500.0}
+
+
+def camera_side(make_backend: Any, peer: Any) -> tuple[Ros2Backend, Any, dict[Finger, Any]]:
+    """A backend reading red areas, its loop (eq12, LOOP_REFERENCES), a publisher per finger."""
+    backend, config = make_backend({"cameras": {"measure": "camera"}})
+    FakeRobot(peer, config, home_joints(config), FINGER_STATE)
+    pubs = {
+        f: peer.node.create_publisher(
+            Vector3Stamped, config.topics.per_finger("red_area", f), qos_profile("reliable")
+        )
+        for f in FINGERS
+    }
+    assert wait_for(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), 10.0)
+    assert wait_for(lambda: backend.gripper.state.get() is not None, 10.0)
+    loop = friction_loop_for(backend.robot, "eq12", CavsGeometry(), LOOP_REFERENCES)
+    return backend, loop, pubs
+
+
+def publish_areas(
+    backend: Ros2Backend, pubs: dict[Finger, Any], areas: dict[Finger, float]
+) -> float:
+    """Publish one red area per finger, stamped now, as an uncalibrated camera; the stamp."""
+    stamp = time.time()
+    before = {f: backend.cameras.stats(f) for f in areas}
+    for f, area in areas.items():
+        # The camera's own r_img and SC reference (x, z) are not the loop's: ignored.
+        msg = Vector3Stamped(header=Header(stamp=time_to_msg(stamp), frame_id=f"fingertip_{f}"))
+        msg.vector = Vector3(x=0.99, y=area, z=123.0)
+        pubs[f].publish(msg)
+    for f in areas:
+        seen = before[f].accepted + before[f].rejected
+
+        def arrived(f: Finger = f, seen: int = seen) -> bool:
+            stats = backend.cameras.stats(f)
+            return stats.accepted + stats.rejected > seen
+
+        assert wait_for(arrived, 5.0)
+    return stamp
+
+
+def test_camera_mode_steps_the_loop_on_red_areas_over_its_own_calibration(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, loop, pubs = camera_side(make_backend, peer)
+    assert backend.cameras.topic(Finger.LEFT) == "/fingertip/left/red_area"
+    for n, areas in enumerate(
+        ({Finger.LEFT: 200.0, Finger.RIGHT: 300.0}, {Finger.LEFT: 420.0, Finger.RIGHT: 0.0}), 1
+    ):
+        stamp = publish_areas(backend, pubs, areas)
+        # A finger state measured after the capture pairs the frame with its position.
+        assert wait_for(lambda s=stamp: backend.gripper.stamped_positions()[0] > s, 5.0)
+        loop.step()
+        assert loop.fault is None
+        for f, area in areas.items():
+            frame = backend.cameras.latest(f)
+            assert frame is not None and frame.image is None and frame.seq == n
+            assert frame.red_area_px == area and frame.stamp == pytest.approx(stamp, abs=1e-6)
+            state = loop.state(f)
+            assert state.r_img == area / LOOP_REFERENCES[f]  # the loop's SC, not the camera's
+            assert state.stamp == frame.stamp
+            assert loop.red_area(f) == (area, frame.stamp)
+    assert loop.frames_used == 4
+    assert backend.cameras.stats(Finger.LEFT).rejected == 0
+
+
+def step_until_fault(loop: Any, timeout_s: float, during: Any = None) -> float:
+    """Step ``loop`` every 5 ms (calling ``during()`` first) until it faults; the wall time."""
+    started = time.monotonic()
+    while loop.fault is None and time.monotonic() - started < timeout_s:
+        if during is not None:
+            during()
+        loop.step()
+        time.sleep(0.005)
+    return time.monotonic() - started
+
+
+def test_a_nan_or_negative_red_area_is_rejected_by_name_and_the_fingers_hold(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, loop, pubs = camera_side(make_backend, peer)
+    commands = record(peer, Float64MultiArray, backend.config.topics.finger_commands)
+    publish_areas(backend, pubs, {Finger.LEFT: 200.0, Finger.RIGHT: 300.0})
+    loop.step()
+    assert loop.fault is None
+    stats = lambda: backend.cameras.stats(Finger.LEFT)  # noqa: E731
+    for bad in (math.nan, -5.0):
+        publish_areas(backend, pubs, {Finger.LEFT: bad})
+        assert "red_area.vector.y" in stats().last_rejection  # the field, named
+    assert stats().rejected == 2 and stats().accepted == 1
+
+    # Only bad areas from the left camera (the right one stays healthy): no new frame,
+    # so the left stream goes stale and the loop stops and holds; never a crash.
+    def bad_left_good_right() -> None:
+        msg = Vector3Stamped(header=Header(stamp=time_to_msg(time.time())))
+        msg.vector = Vector3(x=math.nan, y=math.nan, z=math.nan)
+        pubs[Finger.LEFT].publish(msg)
+        good = Vector3Stamped(header=Header(stamp=time_to_msg(time.time())))
+        good.vector = Vector3(x=math.nan, y=300.0, z=math.nan)
+        pubs[Finger.RIGHT].publish(good)
+
+    step_until_fault(loop, 2.0, bad_left_good_right)
+    assert loop.fault is not None and loop.fault.finger is Finger.LEFT
+    assert loop.fault.reason.startswith("left camera stale: no new frame for")
+    assert stats().rejected > 2 and stats().accepted == 1
+    assert wait_for(lambda: len(commands.all()) >= 1, 5.0)
+    assert list(commands.all()[-1].data) == [FINGER_STATE[f] for f in FINGERS]  # held, not opened
+    assert backend.session.callback_errors == {}
+
+
+def test_a_silent_red_area_stream_goes_stale_and_stops_the_loop(
+    make_backend: Any, peer: Any
+) -> None:
+    backend, loop, pubs = camera_side(make_backend, peer)
+    commands = record(peer, Float64MultiArray, backend.config.topics.finger_commands)
+    publish_areas(backend, pubs, {Finger.LEFT: 200.0, Finger.RIGHT: 300.0})
+    loop.step()
+    assert loop.fault is None
+    waited = step_until_fault(loop, 2.0)  # nothing published any more
+    limit = loop.settings.stale_after_s
+    assert loop.fault is not None and "camera stale: no new frame for" in loop.fault.reason
+    # Silence counts from the last arrival, a few ms before the steps began.
+    assert limit - 0.05 <= waited < limit + 0.3
+    assert wait_for(lambda: len(commands.all()) >= 1, 5.0)
+    assert list(commands.all()[-1].data) == [FINGER_STATE[f] for f in FINGERS]  # held, not opened
 
 
 # -- calibration records -------------------------------------------------------------------

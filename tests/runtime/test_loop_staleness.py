@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from cavs_tasks.drivers.base import FINGERS, Finger, Frame, Robot
-from cavs_tasks.errors import ConfigError
+from cavs_tasks.errors import ConfigError, FrameError
 from cavs_tasks.model.geometry import CavsGeometry
 from cavs_tasks.model.modes import FrictionMode
 from cavs_tasks.runtime.friction_loop import FrictionModeLoop, LoopSettings
@@ -40,6 +40,12 @@ class ChosenFrames:
         image.reshape(-1, 3)[:red_px] = (0, 0, 255)  # bgr red, row by row
         for f in FINGERS:
             self.frames[f] = Frame(image=image, stamp=stamp, seq=self._seq)
+
+    def measured(self, red_px: float, stamp: float) -> None:
+        """Both cameras: a frame measured at the camera, ``red_px`` of red, taken at ``stamp``."""
+        self._seq += 1
+        for f in FINGERS:
+            self.frames[f] = Frame(image=None, stamp=stamp, seq=self._seq, red_area_px=red_px)
 
     def latest(self, finger: Finger) -> Frame | None:
         return self.frames.get(finger)
@@ -129,6 +135,54 @@ def test_frames_that_arrive_over_max_age_late_stop_the_loop() -> None:
     assert loop.fault.reason == (
         "left camera stale: newest frame 1.01 s old (frames arrive, but over 1 s late)"
     )
+
+
+def test_a_frame_measured_at_the_camera_steps_as_its_image_would() -> None:
+    # One path in the loop: the camera's red area goes through the same from_area, the
+    # loop's SC reference and the controller, so the same area gives the same step.
+    commands = []
+    for measured in (False, True):
+        loop, cameras, gripper, clock = make_loop()
+        if measured:
+            cameras.measured(200.0, stamp=clock.now())
+        else:
+            cameras.show(200, stamp=clock.now())
+        loop.step()
+        assert loop.fault is None and loop.frames_used == 2
+        assert loop.state(Finger.LEFT).r_img == pytest.approx(0.5)
+        commands.append(gripper.commands)
+    assert commands[0] == commands[1] and len(commands[0]) == 1
+
+
+@pytest.mark.parametrize("area", [float("nan"), -1.0, float("inf")])
+def test_a_bad_camera_area_stops_the_loop_by_name_and_holds(area: float) -> None:
+    loop, cameras, gripper, clock = make_loop()
+    cameras.measured(200.0, stamp=clock.now())
+    loop.step()
+    commands = len(gripper.commands)
+    clock.advance(1 / 30)
+    cameras.measured(area, stamp=clock.now())
+    loop.step()  # never a crash
+    assert loop.fault is not None and gripper.holds == 1
+    assert loop.fault.reason.startswith("left camera frame refused: red_area_px")
+    assert len(gripper.commands) == commands  # held where they were, not opened
+
+
+def test_an_image_the_detector_refuses_stops_the_loop_by_name_and_holds() -> None:
+    loop, cameras, gripper, clock = make_loop()
+    cameras.show(200, stamp=clock.now())
+    loop.step()
+    clock.advance(1 / 30)
+    image = np.zeros((40, 40, 4), dtype=np.uint8)  # four channels: not BGR
+    cameras.frames = {f: Frame(image=image, stamp=clock.now(), seq=9) for f in FINGERS}
+    loop.step()  # never a crash
+    assert loop.fault is not None and gripper.holds == 1
+    assert loop.fault.reason.startswith("left camera frame refused: frame.")
+
+
+def test_a_frame_holds_an_image_or_a_red_area() -> None:
+    with pytest.raises(FrameError, match="frame"):
+        Frame(image=None, stamp=0.0, seq=1)
 
 
 @pytest.mark.parametrize(

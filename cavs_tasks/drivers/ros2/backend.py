@@ -18,6 +18,10 @@ Start-up (:meth:`Ros2Backend.wait_ready`) waits, up to
 finger states and (sim time) the first clock message; whatever is missing
 raises :class:`~cavs_tasks.errors.StaleDataError` naming its topics.
 
+With ``cameras.measure: camera`` the cameras are read from their red-area
+topics (measured at the camera) instead of their images; everything else,
+start-up, staleness and the loop, is the same.
+
 The friction loop pairs each frame with the finger positions measured at
 its capture (the gripper's JointState stamps; see
 :mod:`cavs_tasks.runtime.friction_loop`), so frames taken while a finger is
@@ -109,14 +113,17 @@ class Ros2Backend:
             self._wake,
             config.clock.max_pause_s,
         )
+        # cameras.measure: camera reads the red area measured at the camera instead of images.
+        source = "red_area" if config.camera_measure == "camera" else "image"
         self.cameras = Ros2Cameras(
             session,
-            {f: config.topics.per_finger("image", f) for f in FINGERS},
+            {f: config.topics.per_finger(source, f) for f in FINGERS},
             qos_profile(qos.images, qos.depth),
             config.camera_rate_hz,
             config.image_decode,
             config.reporting.delivery_window_s,
             self._wake,
+            config.camera_measure,
         )
         self.gripper = Ros2Gripper(
             session,
@@ -286,7 +293,7 @@ class Ros2Backend:
                 f"{path}: finger", f"the {finger.value} finger's record", record.finger
             )
         frame = self.cameras.latest(finger)
-        if frame is not None:
+        if frame is not None and frame.image is not None:  # a red area has no size to check
             height, width = frame.image.shape[:2]
             if (record.width_px, record.height_px) != (width, height):
                 raise CalibrationError(
@@ -317,7 +324,8 @@ class Ros2Backend:
             DriverError: If ``sim`` is chosen and the service does not answer
                 correctly; names the service.
             CalibrationError: If a record cannot be read, is another finger's,
-                was taken at another image size than the camera's first frame,
+                was taken at another image size than the camera's first frame
+                (not checked with ``cameras.measure: camera``: a red area has no size),
                 or with other detector settings; names the file.
         """
         settings = self.config.calibration

@@ -28,6 +28,7 @@ from cavs_tasks.errors import ConfigError
 __all__ = [
     "ARM_COMMANDS",
     "CALIBRATION_SOURCES",
+    "CAMERA_MEASURES",
     "DEFAULT_CONFIG_FILE",
     "IMAGE_DECODES",
     "QOS_NAMES",
@@ -60,6 +61,10 @@ CALIBRATION_SOURCES = ("auto", "sim", "files", "config", "none")
 
 IMAGE_DECODES = ("cdr", "message")
 """How images are read: from the serialized bytes, or as sensor_msgs/Image objects."""
+
+CAMERA_MEASURES = ("frames", "camera")
+"""Where the red area is measured: by the backend on the image frames (``topics.image``),
+or at the camera (``topics.red_area``, from camera-node or ``sim-node --camera-side``)."""
 
 QOS_NAMES = ("sensor_data", "reliable", "transient_local")
 """The profile names of :mod:`cavs_tasks.drivers.ros2.qos` (kept equal by a test)."""
@@ -366,6 +371,7 @@ class Ros2Config:
     qos: QosSettings
     camera_rate_hz: float
     image_decode: str
+    camera_measure: str
     wake_on_frames: bool
     arm: ArmSettings
     gripper: GripperJoints
@@ -530,6 +536,7 @@ def _parse(data: Mapping[str, Any], base_dir: Path) -> Ros2Config:
         ),
         camera_rate_hz=cameras.number("rate_hz", 0.0, 1000.0),
         image_decode=cameras.text("decode", IMAGE_DECODES),
+        camera_measure=cameras.text("measure", CAMERA_MEASURES),
         wake_on_frames=cameras.flag("wake_on_frames"),
         arm=_arm(root.sub("arm")),
         gripper=_gripper(root.sub("gripper")),

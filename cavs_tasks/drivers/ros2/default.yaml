@@ -65,6 +65,12 @@ cameras:
   rate_hz: 30.0                # nominal fingertip camera rate (the simulator's; not in the paper)
   decode: cdr                  # cdr: read the serialized bytes (image_from_cdr; bgr8 is not
                                # copied); message: build sensor_msgs/Image objects
+  measure: frames              # frames: subscribe to topics.image and measure each frame's red
+                               # area in the friction loop; camera: subscribe to topics.red_area
+                               # (measured at the camera: camera-node, sim-node --camera-side),
+                               # no image is read. Either way r_img is the area over the loop's
+                               # own SC reference (calibration.source), and the same QoS, stale
+                               # and late limits apply
   wake_on_frames: true         # a run's wait ends when a new frame arrives, so the friction loop
                                # steps on it at once instead of at its next look
 

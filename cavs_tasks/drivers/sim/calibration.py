@@ -28,11 +28,10 @@ def reference_areas(
     """
     geometry = config.geometry
     errors = dict(zip(FINGERS, config.spread.calibration_error, strict=True))
-    return {
-        f: detector.red_area(
-            cameras.calibration_frame(
-                f, geometry.deformation(1.0 + errors[f]) if errors[f] else geometry.d_sc_mm
-            ).image
-        )
-        for f in FINGERS
-    }
+    areas: dict[Finger, float] = {}
+    for f in FINGERS:
+        d_mm = geometry.deformation(1.0 + errors[f]) if errors[f] else geometry.d_sc_mm
+        image = cameras.calibration_frame(f, d_mm).image
+        assert image is not None  # the simulator renders images
+        areas[f] = detector.red_area(image)
+    return areas
