@@ -63,6 +63,13 @@ def add_sim_node_arguments(parser: argparse.ArgumentParser) -> None:
         "its capture time (default 0; a real camera and its transport take 0-67 ms)",
     )
     parser.add_argument(
+        "--camera-side",
+        action="store_true",
+        help="also publish each frame's red area, measured here with the package's detector, "
+        "on topics.red_area with its capture stamp (as camera-node does; read by the backend "
+        "with cameras.measure: camera)",
+    )
+    parser.add_argument(
         "--no-camera",
         action="append",
         choices=("left", "right"),

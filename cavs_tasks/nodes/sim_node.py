@@ -6,6 +6,12 @@ Published (names and QoS from the same config file as the backend's):
 
 - ``/fingertip/{left,right}/image_raw``: each camera frame, bgr8, stamped with
   its capture time (``--no-camera`` silences one, as if unplugged);
+- ``/fingertip/{left,right}/red_area`` (``--camera-side``): each frame's red
+  area, measured here with the default
+  :class:`~cavs_tasks.perception.detector.RedAreaDetector` (the one the
+  calibration below uses), as camera-node publishes it: geometry_msgs/Vector3Stamped,
+  x r_img over that calibration, y the area (px), z the SC reference (px),
+  stamped with the capture time, on the images' QoS;
 - ``/joint_states``: the UR joints, from the UR5 IK of the simulated TCP (with
   the config's ``tool_z_m``), each solution the one nearest the previous (the
   first: nearest ``sim_node.reference_joints_rad``), at ``state_rate_hz``;
@@ -64,7 +70,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
-from geometry_msgs.msg import PoseStamped, WrenchStamped
+from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float64MultiArray
@@ -74,12 +80,14 @@ from trajectory_msgs.msg import JointTrajectory
 from cavs_tasks.drivers.base import FINGERS, Finger, Pose
 from cavs_tasks.drivers.ros2.config import Ros2Config, load_config
 from cavs_tasks.drivers.ros2.conversions import (
+    RedArea,
     finger_command_from_msg,
     image_to_cdr,
     joint_state_to_msg,
     joint_trajectory_from_msg,
     pose_stamped_from_msg,
     pose_stamped_to_msg,
+    red_area_to_msg,
     time_to_msg,
     wrench_to_msg,
 )
@@ -133,6 +141,8 @@ class SimNodeOptions:
         camera_latency_s: Time from a frame's capture to its publication, s of sim
             time, in [0, 1) (the simulator's ``CameraSettings.latency_s``): frames
             keep their capture stamps and go out late, as a real camera's do.
+        camera_side: Also publish each frame's red area, measured here
+            (``topics.red_area``), as camera-node does.
     """
 
     config: Ros2Config
@@ -146,6 +156,7 @@ class SimNodeOptions:
     duration_s: float | None = None
     cameras_off: tuple[Finger, ...] = ()
     camera_latency_s: float = 0.0
+    camera_side: bool = False
 
     @property
     def uses_sim_time(self) -> bool:
@@ -196,8 +207,10 @@ class SimNode:
         self._joints_pose: Pose | None = None
         self._running = threading.Event()
         self._publishing = tuple(f for f in FINGERS if f not in options.cameras_off)
+        self._detector = RedAreaDetector()
+        self._references = sim_calibration(self.world, self._detector)
         self._calibration = calibration_to_json(
-            sim_calibration(self.world, RedAreaDetector()), self.world.config.geometry.d_sc_mm
+            self._references, self.world.config.geometry.d_sc_mm
         )
         self.session = RosSession(cfg.sim_node.node_name, cfg.fastdds_profile)
         try:
@@ -216,6 +229,14 @@ class SimNode:
             f: node.create_publisher(Image, topics.per_finger("image", f), images)
             for f in self._publishing
         }
+        self._red_area_pubs = (
+            {
+                f: node.create_publisher(Vector3Stamped, topics.per_finger("red_area", f), images)
+                for f in self._publishing
+            }
+            if self.options.camera_side
+            else {}
+        )
         self._joint_pub = node.create_publisher(JointState, topics.joint_states, states)
         self._tcp_pub = node.create_publisher(PoseStamped, topics.tcp_pose, states)
         self._finger_pub = node.create_publisher(JointState, topics.finger_states, states)
@@ -373,8 +394,10 @@ class SimNode:
             if frame is not None and frame.seq != last_seq[f]:
                 last_seq[f] = frame.seq
                 assert frame.image is not None  # the simulator renders images
-                data = image_to_cdr(frame.image, self._stamp(frame.stamp), f"fingertip_{f.value}")
-                self._image_pubs[f].publish(data)
+                frame_id, captured = f"fingertip_{f.value}", self._stamp(frame.stamp)
+                if f in self._red_area_pubs:  # measured before the image goes out, as a camera
+                    self._publish_red_area(f, frame.image, captured, frame_id)
+                self._image_pubs[f].publish(image_to_cdr(frame.image, captured, frame_id))
         if not states_due:
             return
         pose = self.world.arm.pose()
@@ -392,6 +415,15 @@ class SimNode:
         if self._wrench_pub is not None and reading is not None:
             at = reading._replace(stamp=self._stamp(reading.stamp))
             self._wrench_pub.publish(wrench_to_msg(at, self.config.base_frame))
+
+    def _publish_red_area(
+        self, finger: Finger, image: npt.NDArray[np.uint8], stamp: float, frame_id: str
+    ) -> None:
+        """Publish the red area of ``image`` (captured at ``stamp``, s) and its r_img."""
+        area = self._detector.red_area(image)
+        reference = self._references[finger]
+        reading = RedArea(area / reference, area, reference, stamp, frame_id)
+        self._red_area_pubs[finger].publish(red_area_to_msg(reading))
 
     def _arm_joints(self, pose: Pose) -> npt.NDArray[np.float64]:
         """The UR joints of ``pose``: the IK solution nearest the previous one."""
@@ -508,6 +540,7 @@ def options_from_args(args: argparse.Namespace) -> SimNodeOptions:
         duration_s=args.duration,
         cameras_off=tuple(Finger(f) for f in args.no_camera or ()),
         camera_latency_s=args.camera_latency,
+        camera_side=args.camera_side,
     )
 
 

@@ -184,6 +184,50 @@ def test_frames_two_periods_late_over_dds_neither_overload_nor_stop_the_loop(
     assert all(p > 0.9 for p in peaks.values()), peaks  # SC was reached (r_img about 1)
 
 
+def test_the_loop_steps_on_red_areas_measured_by_sim_node_camera_side(tmp_path: Path) -> None:
+    # Wired as a robot with camera-node: sim-node measures each frame it renders and
+    # publishes its red area; the backend reads only those (cameras.measure: camera),
+    # takes the SC references from /cavs_sim/calibration and never decodes an image.
+    cfg = config_file(tmp_path, True, cameras={"measure": "camera"})
+    args = ("--sim-time", "--time-scale", "1", "--config", str(cfg), "--camera-side")
+    with sim_node(tmp_path, *args) as sim, observer() as peer:
+        r_img = {
+            f: record(peer, Float64, f"/fingertip/{f.value}/r_img", depth=5000) for f in FINGERS
+        }
+        run_dir = tmp_path / "run"
+        runner, backend = ros2_runner(
+            task="slide-to-regrasp",
+            config_file=str(cfg),
+            record=True,
+            recording=RecordingOptions(),
+            run_dir=run_dir,
+        )
+        try:
+            assert backend.cameras.topic(FINGERS[0]) == "/fingertip/left/red_area"
+            result = runner.run()
+            frames = {f: backend.cameras.latest(f) for f in FINGERS}
+        finally:
+            backend.close()
+        assert sim.terminate() == 0
+    assert "Traceback" not in sim.output()
+    assert result.outcome == "success", result.reasons
+    assert result.stopped == ""
+    assert all(
+        f is not None and f.image is None and f.red_area_px is not None for f in frames.values()
+    )
+    sent = 2 * 30.0 * result.sim_time_s
+    print(f"\ncamera side: {result.frames} frames used of about {sent:.0f} sent")
+    assert result.frames > 0.5 * sent
+    peaks = {f: max(m.data for m in rec.all()) for f, rec in r_img.items()}
+    assert all(0.9 < p < DEFAULT_OVERLOAD.hold_r_img for p in peaks.values()), peaks
+    # The recording holds what exists: r_img and the states, no frames.
+    assert runner.recorder is not None
+    runner.recorder.write(run_dir, result.summary())
+    _, messages, _ = read_all(run_dir / "run.mcap")
+    assert not any("image" in t for t in messages), sorted(messages)
+    assert len(messages["/fingertip/left/r_img"]) > 0.5 * 30.0 * result.sim_time_s
+
+
 def _running(root: py_trees.behaviour.Behaviour, name: str) -> bool:
     return any(
         n.name == name and n.status is py_trees.common.Status.RUNNING for n in root.iterate()
