@@ -91,7 +91,7 @@ class Ros2Backend:
         except BaseException:
             self.session.close()
             raise
-        self._frames_seen = 0
+        self._inputs_seen = 0
         self._robot = Robot(
             arm=self.arm,
             gripper=self.gripper,
@@ -104,7 +104,8 @@ class Ros2Backend:
         session, qos = self.session, config.qos
         states = qos_profile(qos.states, qos.depth)
         commands = qos_profile(qos.commands, qos.depth)
-        #: Notified by every accepted frame and clock message: what a run's wait listens to.
+        #: Notified by every accepted frame, finger state and clock message: what a run's
+        #: wait listens to.
         self._wake = threading.Condition()
         self.clock = RosClock(
             session,
@@ -132,6 +133,7 @@ class Ros2Backend:
             config.topics.finger_states,
             commands,
             states,
+            self._wake,
         )
         self.wrench = (
             Ros2Wrench(
@@ -180,6 +182,10 @@ class Ros2Backend:
         Returning early on a frame
         lets the runner step the friction loop on it at once; a frame that
         came since the last return ends the wait at once, so none is missed.
+        A finger state ends the wait too: the loop steps a frame only once a
+        finger position measured at or after its capture is known, and a
+        frame that arrived before that state would otherwise wait for the
+        loop's next look.
         In sim time a /clock message also wakes the wait, to read the clock
         again (between messages it runs at the wall rate, so waiting the
         remaining time never oversleeps).
@@ -187,20 +193,24 @@ class Ros2Backend:
         if not self.config.wake_on_frames:
             self.clock.sleep_until(t)
             return
-        cameras, clock = self.cameras, self.clock
-        seen = self._frames_seen
-        while cameras.accepted() <= seen:
+        cameras, states, clock = self.cameras, self.gripper.state, self.clock
+
+        def inputs() -> int:
+            return cameras.accepted() + states.count
+
+        seen = self._inputs_seen
+        while inputs() <= seen:
             ticks = clock.ticks  # before reading the clock: a message after this wakes us
 
             def woken(ticks: int = ticks) -> bool:
-                return cameras.accepted() > seen or clock.ticks != ticks
+                return inputs() > seen or clock.ticks != ticks
 
             remaining = t - clock.now()
             if remaining <= 0.0:
                 break
             with self._wake:
                 self._wake.wait_for(woken, timeout=remaining)
-        self._frames_seen = cameras.accepted()
+        self._inputs_seen = inputs()
 
     def verdict(self) -> Verdict | None:
         """sim-node's verdict, or None without a referee (or if it does not answer).

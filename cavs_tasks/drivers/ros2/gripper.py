@@ -50,6 +50,8 @@ class Ros2Gripper:
         state_topic: The finger JointState topic.
         command_qos: QoS of the command publisher.
         state_qos: QoS of the state subscription.
+        arrival: Notified after every finger state (a run's wait listens to it:
+            a frame newer than every finger state waits for the next one).
     """
 
     def __init__(
@@ -60,8 +62,10 @@ class Ros2Gripper:
         state_topic: str,
         command_qos: QoSProfile,
         state_qos: QoSProfile,
+        arrival: threading.Condition | None = None,
     ) -> None:
         self._joints = joints
+        self._arrival = arrival or threading.Condition()
         limit = FingerLimits(joints.min_m, joints.max_m)
         self._limits = {f: limit for f in FINGERS}
         self.command_topic = command_topic
@@ -86,6 +90,8 @@ class Ros2Gripper:
             return
         state = {f: positions[self._joints.joint_names[f]] for f in FINGERS}
         self.state.put((time_from_msg(msg.header.stamp), state))
+        with self._arrival:
+            self._arrival.notify_all()
 
     @property
     def limits(self) -> Mapping[Finger, FingerLimits]:
