@@ -32,7 +32,7 @@ from ros2_helpers import (
     write_config,
 )
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float64MultiArray, Header
 from trajectory_msgs.msg import JointTrajectory
 
@@ -42,6 +42,7 @@ from cavs_tasks.drivers.ros2.config import Ros2Config, load_config
 from cavs_tasks.drivers.ros2.conversions import (
     duration_from_msg,
     image_to_msg,
+    joint_state_to_msg,
     time_to_msg,
 )
 from cavs_tasks.drivers.ros2.qos import qos_profile
@@ -511,6 +512,27 @@ def test_a_frame_ends_the_wait_only_with_wake_on_frames(
         assert time.monotonic() - started < 0.1
     else:
         assert waited >= 0.99
+
+
+def test_with_wake_on_frames_a_finger_state_ends_the_wait_too(make_backend: Any, peer: Any) -> None:
+    # A frame is stepped on once a finger position at or after its capture is known: the
+    # state that brings it ends the wait, so the loop does not wait for its next look.
+    backend, config = make_backend()
+    pub = peer.node.create_publisher(
+        JointState, config.topics.finger_states, qos_profile("reliable")
+    )
+    assert wait_for(lambda: pub.get_subscription_count() > 0, 10.0)
+    names = config.gripper.joint_names
+    msg = joint_state_to_msg({names[f]: FINGER_STATE[f] for f in FINGERS}, time.time())
+    backend.advance_to(backend.clock.now() + 0.01)  # settle what the backend has seen
+    timer = threading.Timer(0.2, pub.publish, [msg])
+    timer.start()
+    started = time.monotonic()
+    backend.advance_to(backend.clock.now() + 1.0)
+    waited = time.monotonic() - started
+    timer.join()
+    assert backend.gripper.state.count == 1
+    assert 0.19 <= waited < 0.6  # ended by the state, not by the clock
 
 
 def test_sim_time_follows_clock_stands_still_in_a_pause_and_goes_on_past_it(

@@ -71,8 +71,9 @@ cameras:
                                # no image is read. Either way r_img is the area over the loop's
                                # own SC reference (calibration.source), and the same QoS, stale
                                # and late limits apply
-  wake_on_frames: true         # a run's wait ends when a new frame arrives, so the friction loop
-                               # steps on it at once instead of at its next look
+  wake_on_frames: true         # a run's wait ends when a new frame (or finger state) arrives, so
+                               # the friction loop steps on a frame as soon as the finger position
+                               # at its capture is known, instead of at its next look
 
 arm:
   command: joint_trajectory    # joint_trajectory (UR IK, nearest solution) or cartesian
