@@ -16,7 +16,10 @@ Published (names and QoS from the same config file as the backend's):
   the config's ``tool_z_m``), each solution the one nearest the previous (the
   first: nearest ``sim_node.reference_joints_rad``), at ``state_rate_hz``;
 - ``/tcp_pose_broadcaster/pose``: the TCP pose in the base frame;
-- ``/gripper/joint_states``: the finger positions, by the configured names;
+- ``/gripper/joint_states``: the finger positions, by the configured names,
+  published before the step's frames (as a gripper's state stream faster than
+  the camera would have one by then: the loop steps a frame once the finger
+  position at its capture is known);
 - ``/clock`` in sim time (see below).
 
 Accepted, as a robot would:
@@ -389,6 +392,12 @@ class SimNode:
             self._clock_pub.publish(ClockMsg(clock=time_to_msg(stamp)))
 
     def _publish_data(self, stamp: float, last_seq: dict[Finger, int], states_due: bool) -> None:
+        if states_due:  # the fingers first: a frame is stepped on once their state at it is known
+            fingers = self.world.gripper.positions()
+            finger_names = self.config.gripper.joint_names
+            self._finger_pub.publish(
+                joint_state_to_msg({finger_names[f]: fingers[f] for f in FINGERS}, stamp)
+            )
         for f in self._publishing:
             frame = self.world.cameras.latest(f)
             if frame is not None and frame.seq != last_seq[f]:
@@ -406,11 +415,6 @@ class SimNode:
         joints = self._arm_joints(pose)
         msg = joint_state_to_msg(dict(zip(names, (float(q) for q in joints), strict=True)), stamp)
         self._joint_pub.publish(msg)
-        fingers = self.world.gripper.positions()
-        finger_names = self.config.gripper.joint_names
-        self._finger_pub.publish(
-            joint_state_to_msg({finger_names[f]: fingers[f] for f in FINGERS}, stamp)
-        )
         reading = self.world.wrench.latest()
         if self._wrench_pub is not None and reading is not None:
             at = reading._replace(stamp=self._stamp(reading.stamp))
