@@ -9,9 +9,10 @@ GStreamer: GStreamer pipelines are not sources.
 Published, per finger (names from the ROS 2 config, ``{finger}`` = left, right):
 
 - ``topics.red_area`` (``/fingertip/{finger}/red_area``, geometry_msgs/Vector3Stamped,
-  QoS ``qos.states``), every accepted frame, always at the full camera rate: x =
-  r_img (eq. (11), a fraction; NaN until calibrated), y = the red area measured
-  by :class:`~cavs_tasks.perception.detector.RedAreaDetector` (px), z = the SC
+  QoS ``qos.images``, as the backend subscribes with ``cameras.measure: camera``),
+  every accepted frame, always at the full camera rate: x = r_img (eq. (11), a
+  fraction; NaN until calibrated), y = the red area measured by
+  :class:`~cavs_tasks.perception.detector.RedAreaDetector` (px), z = the SC
   reference (px; NaN until calibrated); ``header.stamp`` = the frame's capture
   time, ``frame_id`` = ``fingertip_{finger}``. It is not the backend's
   ``/fingertip/{finger}/r_img`` (std_msgs/Float64), which the ROS 2 backend
@@ -248,9 +249,9 @@ class _FingerStream:
         self._throttle = ImageThrottle(opts.image_rate_hz, opts.rate_hz)
         n, topics = node.session.node, cfg.topics
         images = qos_profile(cfg.qos.images, cfg.qos.depth)
-        states = qos_profile(cfg.qos.states, cfg.qos.depth)
+        # The camera streams' QoS, as the backend reads it (cameras.measure: camera).
         self._red_pub = n.create_publisher(
-            Vector3Stamped, topics.per_finger("red_area", finger), states
+            Vector3Stamped, topics.per_finger("red_area", finger), images
         )
         self._image_pub = (
             n.create_publisher(Image, topics.per_finger("image", finger), images)
