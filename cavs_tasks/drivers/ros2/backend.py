@@ -18,6 +18,10 @@ Start-up (:meth:`Ros2Backend.wait_ready`) waits, up to
 finger states and (sim time) the first clock message; whatever is missing
 raises :class:`~cavs_tasks.errors.StaleDataError` naming its topics.
 
+With ``cameras.measure: camera`` the cameras are read from their red-area
+topics (measured at the camera) instead of their images; everything else,
+start-up, staleness and the loop, is the same.
+
 The friction loop pairs each frame with the finger positions measured at
 its capture (the gripper's JointState stamps; see
 :mod:`cavs_tasks.runtime.friction_loop`), so frames taken while a finger is
@@ -87,7 +91,7 @@ class Ros2Backend:
         except BaseException:
             self.session.close()
             raise
-        self._frames_seen = 0
+        self._inputs_seen = 0
         self._robot = Robot(
             arm=self.arm,
             gripper=self.gripper,
@@ -100,7 +104,8 @@ class Ros2Backend:
         session, qos = self.session, config.qos
         states = qos_profile(qos.states, qos.depth)
         commands = qos_profile(qos.commands, qos.depth)
-        #: Notified by every accepted frame and clock message: what a run's wait listens to.
+        #: Notified by every accepted frame, finger state and clock message: what a run's
+        #: wait listens to.
         self._wake = threading.Condition()
         self.clock = RosClock(
             session,
@@ -109,14 +114,17 @@ class Ros2Backend:
             self._wake,
             config.clock.max_pause_s,
         )
+        # cameras.measure: camera reads the red area measured at the camera instead of images.
+        source = "red_area" if config.camera_measure == "camera" else "image"
         self.cameras = Ros2Cameras(
             session,
-            {f: config.topics.per_finger("image", f) for f in FINGERS},
+            {f: config.topics.per_finger(source, f) for f in FINGERS},
             qos_profile(qos.images, qos.depth),
             config.camera_rate_hz,
             config.image_decode,
             config.reporting.delivery_window_s,
             self._wake,
+            config.camera_measure,
         )
         self.gripper = Ros2Gripper(
             session,
@@ -125,6 +133,7 @@ class Ros2Backend:
             config.topics.finger_states,
             commands,
             states,
+            self._wake,
         )
         self.wrench = (
             Ros2Wrench(
@@ -173,6 +182,10 @@ class Ros2Backend:
         Returning early on a frame
         lets the runner step the friction loop on it at once; a frame that
         came since the last return ends the wait at once, so none is missed.
+        A finger state ends the wait too: the loop steps a frame only once a
+        finger position measured at or after its capture is known, and a
+        frame that arrived before that state would otherwise wait for the
+        loop's next look.
         In sim time a /clock message also wakes the wait, to read the clock
         again (between messages it runs at the wall rate, so waiting the
         remaining time never oversleeps).
@@ -180,20 +193,24 @@ class Ros2Backend:
         if not self.config.wake_on_frames:
             self.clock.sleep_until(t)
             return
-        cameras, clock = self.cameras, self.clock
-        seen = self._frames_seen
-        while cameras.accepted() <= seen:
+        cameras, states, clock = self.cameras, self.gripper.state, self.clock
+
+        def inputs() -> int:
+            return cameras.accepted() + states.count
+
+        seen = self._inputs_seen
+        while inputs() <= seen:
             ticks = clock.ticks  # before reading the clock: a message after this wakes us
 
             def woken(ticks: int = ticks) -> bool:
-                return cameras.accepted() > seen or clock.ticks != ticks
+                return inputs() > seen or clock.ticks != ticks
 
             remaining = t - clock.now()
             if remaining <= 0.0:
                 break
             with self._wake:
                 self._wake.wait_for(woken, timeout=remaining)
-        self._frames_seen = cameras.accepted()
+        self._inputs_seen = inputs()
 
     def verdict(self) -> Verdict | None:
         """sim-node's verdict, or None without a referee (or if it does not answer).
@@ -286,7 +303,7 @@ class Ros2Backend:
                 f"{path}: finger", f"the {finger.value} finger's record", record.finger
             )
         frame = self.cameras.latest(finger)
-        if frame is not None:
+        if frame is not None and frame.image is not None:  # a red area has no size to check
             height, width = frame.image.shape[:2]
             if (record.width_px, record.height_px) != (width, height):
                 raise CalibrationError(
@@ -317,7 +334,8 @@ class Ros2Backend:
             DriverError: If ``sim`` is chosen and the service does not answer
                 correctly; names the service.
             CalibrationError: If a record cannot be read, is another finger's,
-                was taken at another image size than the camera's first frame,
+                was taken at another image size than the camera's first frame
+                (not checked with ``cameras.measure: camera``: a red area has no size),
                 or with other detector settings; names the file.
         """
         settings = self.config.calibration
