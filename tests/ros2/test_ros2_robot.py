@@ -559,8 +559,10 @@ def test_sim_time_follows_clock_stands_still_in_a_pause_and_goes_on_past_it(
     started, t0 = time.monotonic(), clock.now()
     assert t0 == 50.0
     # ... until the pause is over; then it goes on at the wall rate, so waits end (and data
-    # goes stale): a wait for 0.3 s ends 0.3 s after the pause.
-    backend.advance_to(t0 + 0.3)
+    # goes stale): a wait for 0.3 s ends 0.3 s after the pause. advance_to may return early
+    # on a wake (a frame or a clock message); the runner then waits again, as here.
+    while clock.now() < t0 + 0.3 and time.monotonic() - started < 5.0:
+        backend.advance_to(t0 + 0.3)
     waited = time.monotonic() - started
     assert clock.now() >= t0 + 0.3
     assert 0.3 <= waited < pause + 0.8
