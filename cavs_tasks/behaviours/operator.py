@@ -51,17 +51,48 @@ from cavs_tasks.behaviours.base import (
     text_check,
 )
 from cavs_tasks.behaviours.motions import Motion, MotionPlanner
+from cavs_tasks.control.controller import check_config_number
 from cavs_tasks.drivers.base import Arm, Operator, Pose, Robot
 from cavs_tasks.errors import CavsError, ConfigError
 
-__all__ = ["OPERATOR_TOLERANCE", "OperatorStep", "distance_readout"]
+__all__ = [
+    "OPERATOR_TOLERANCE",
+    "OperatorStep",
+    "check_operator_timeout",
+    "check_operator_tolerance",
+    "distance_readout",
+]
 
 #: How close the TCP must be to an operator step's target, (m, rad), for a person's
 #: confirmation to pass when the person moved the arm (the robot; no simulated hands).
-#: Not in the paper. 2 mm: below the 2.5 mm a hook may miss its pin by and still seat
-#: (the simulator's pin placement); 3 deg: twice the simulated person's 1.5 deg sigma
-#: before its correction.
+#: Not in the paper. 2 mm: below the 2.5 mm a hook may miss its pin by and still seat in
+#: the nominal scene (the world band's hook tolerance goes down to 1.5 mm: tighten it for
+#: such a cell); 3 deg: twice the simulated person's 1.5 deg sigma before its correction.
 OPERATOR_TOLERANCE = (0.002, math.radians(3.0))
+
+
+def check_operator_timeout(value: object, field: str) -> float | None:
+    """An operator timeout: None (wait for ever) or a positive finite time, s.
+
+    Raises:
+        ConfigError: Naming ``field``, for anything else.
+    """
+    if value is None:
+        return None
+    return check_config_number(field, value, lambda t: t > 0, "None or a positive time in s")
+
+
+def check_operator_tolerance(value: object, field: str) -> tuple[float, float]:
+    """An operator tolerance: (position m, angle rad), both positive and finite.
+
+    Raises:
+        ConfigError: Naming ``field``, for anything else.
+    """
+    expected = "(position m, angle rad), both positive"
+    if not (isinstance(value, tuple) and len(value) == 2):
+        raise ConfigError(field, expected, value)
+    d, a = (check_config_number(field, v, lambda x: x > 0, expected) for v in value)
+    return d, a
 
 
 class _Phase(Enum):
@@ -80,10 +111,15 @@ def distance_readout(pose: Pose, target: Pose) -> tuple[float, float]:
     return math.dist(pose.position, target.position), _angle(pose.orientation, target.orientation)
 
 
-def _readout_text(pose: Pose, target: Pose) -> str:
+def _distance_text(pose: Pose, target: Pose, digits: int = 1) -> str:
+    """``"X mm and Y deg"``: how far ``pose`` is from ``target``, to ``digits`` decimals."""
     d, a = distance_readout(pose, target)
+    return f"{d * 1000:.{digits}f} mm and {math.degrees(a):.{digits}f} deg"
+
+
+def _readout_text(pose: Pose, target: Pose) -> str:
     where = ", ".join(f"{v:.3f}" for v in target.position)
-    return f"target ({where}) m: {d * 1000:.1f} mm and {math.degrees(a):.1f} deg away"
+    return f"target ({where}) m: {_distance_text(pose, target)} away"
 
 
 class OperatorStep(CavsBehaviour):
@@ -140,28 +176,13 @@ class OperatorStep(CavsBehaviour):
     def bind(self, kwargs: Mapping[str, Any]) -> None:
         """Take ``operator``; ``robot``, ``planner`` and ``hands`` for a motion; the timeout."""
         self._operator = require(self.name, kwargs, "operator", Operator)
-        timeout = kwargs.get("operator_timeout_s")
-        if timeout is not None and not (
-            isinstance(timeout, int | float) and math.isfinite(timeout) and timeout > 0
-        ):
-            raise ConfigError(
-                f"{self.name}.setup(operator_timeout_s=...)",
-                "None or a positive time in s",
-                timeout,
-            )
-        self._timeout_s = None if timeout is None else float(timeout)
-        tolerance = kwargs.get("operator_tolerance", OPERATOR_TOLERANCE)
-        if not (
-            isinstance(tolerance, tuple)
-            and len(tolerance) == 2
-            and all(isinstance(v, int | float) and math.isfinite(v) and v > 0 for v in tolerance)
-        ):
-            raise ConfigError(
-                f"{self.name}.setup(operator_tolerance=...)",
-                "(position m, angle rad), both positive",
-                tolerance,
-            )
-        self._tolerance = (float(tolerance[0]), float(tolerance[1]))
+        self._timeout_s = check_operator_timeout(
+            kwargs.get("operator_timeout_s"), f"{self.name}.setup(operator_timeout_s=...)"
+        )
+        self._tolerance = check_operator_tolerance(
+            kwargs.get("operator_tolerance", OPERATOR_TOLERANCE),
+            f"{self.name}.setup(operator_tolerance=...)",
+        )
         if kwargs.get("robot") is not None or self.motion is not None:
             self._robot = require(self.name, kwargs, "robot", Robot)
         if self.motion is None:
@@ -248,25 +269,23 @@ class OperatorStep(CavsBehaviour):
         if not self._gated():
             return
         assert self._robot is not None and self.target is not None
-        d, a = distance_readout(self._robot.arm.pose(), self.target)
-        self.feedback_message = (
-            f"operator: {self._prompt} (now {d * 1000:.1f} mm and {math.degrees(a):.1f} deg "
-            "from the target)"
-        )
+        now = _distance_text(self._robot.arm.pose(), self.target)
+        self.feedback_message = f"operator: {self._prompt} (now {now} from the target)"
 
     def _refusal(self) -> str:
         """Why a confirmation cannot pass yet (the TCP outside the tolerance), or ''."""
         if not self._gated():
             return ""
         assert self._robot is not None and self.target is not None
-        d, a = distance_readout(self._robot.arm.pose(), self.target)
+        pose = self._robot.arm.pose()
+        d, a = distance_readout(pose, self.target)
         max_d, max_a = self._tolerance
         if d <= max_d and a <= max_a:
             return ""
         return (
-            f"not confirmed: the TCP is {d * 1000:.1f} mm and {math.degrees(a):.1f} deg from "
-            f"the target, beyond the tolerance of {max_d * 1000:g} mm and "
-            f"{math.degrees(max_a):g} deg; move closer, then confirm again"
+            f"not confirmed: the TCP is {_distance_text(pose, self.target)} from the target, "
+            f"beyond the tolerance of {max_d * 1000:g} mm and {math.degrees(max_a):g} deg; "
+            "move closer, then confirm again"
         )
 
     def _move(self) -> Status:
@@ -281,11 +300,8 @@ class OperatorStep(CavsBehaviour):
         if motion.status is not Status.SUCCESS:
             return self.fail(f"operator's motion: {motion.feedback_message}")
         if self.target is not None:
-            pose = self._robot.arm.pose()
-            d, a = distance_readout(pose, self.target)
-            self.feedback_message = (
-                f"operator: done, {d * 1000:.2f} mm and {math.degrees(a):.2f} deg from the target"
-            )
+            done = _distance_text(self._robot.arm.pose(), self.target, digits=2)
+            self.feedback_message = f"operator: done, {done} from the target"
         else:
             self.feedback_message = "operator: done"
         return Status.SUCCESS

@@ -17,7 +17,6 @@ summary says so.
 from __future__ import annotations
 
 import gc
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -26,9 +25,13 @@ from typing import Any, Protocol, runtime_checkable
 import py_trees
 from py_trees.common import Status
 
-from cavs_tasks.behaviours.operator import OPERATOR_TOLERANCE, OperatorStep
+from cavs_tasks.behaviours.operator import (
+    OPERATOR_TOLERANCE,
+    OperatorStep,
+    check_operator_timeout,
+    check_operator_tolerance,
+)
 from cavs_tasks.drivers.base import Arm, Operator, Robot
-from cavs_tasks.errors import ConfigError
 from cavs_tasks.runtime.friction_loop import FrictionModeLoop
 from cavs_tasks.runtime.recorder import Recorder, active_step
 from cavs_tasks.task.plan import Planner
@@ -111,7 +114,7 @@ class RunSettings:
 
     Raises:
         ConfigError: For an operator timeout that is not None or a positive
-            finite number.
+            finite number, or a tolerance that is not two positive numbers.
     """
 
     tree_rate_hz: float = 10.0
@@ -122,9 +125,8 @@ class RunSettings:
     operator_tolerance: tuple[float, float] = OPERATOR_TOLERANCE
 
     def __post_init__(self) -> None:
-        t = self.operator_timeout_s
-        if t is not None and not (isinstance(t, int | float) and math.isfinite(t) and t > 0):
-            raise ConfigError("RunSettings.operator_timeout_s", "None or a positive time in s", t)
+        check_operator_timeout(self.operator_timeout_s, "RunSettings.operator_timeout_s")
+        check_operator_tolerance(self.operator_tolerance, "RunSettings.operator_tolerance")
 
 
 @dataclass

@@ -157,6 +157,10 @@ def test_the_operator_timeout_setting_is_checked() -> None:
     node = OperatorStep("Move the arm", name="Ask")
     with pytest.raises(ConfigError, match=r"Ask\.setup\(operator_timeout_s=\.\.\.\)"):
         node.setup(**make_robot().setup_kwargs(), operator_timeout_s=-1.0)
+    with pytest.raises(ConfigError, match=r"RunSettings\.operator_tolerance: expected"):
+        RunSettings(operator_tolerance=(0.002, 0.0))
+    with pytest.raises(ConfigError, match=r"RunSettings\.operator_timeout_s: expected"):
+        RunSettings(operator_timeout_s=True)  # a bool is not a time
 
 
 def test_the_runner_hands_its_operator_timeout_to_the_steps() -> None:
