@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cavs_tasks.control.controller import check_config_number
 from cavs_tasks.drivers.base import Pose
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.kinematics.transforms import slerp
@@ -100,9 +101,12 @@ class PersonSettings:
 
     def __post_init__(self) -> None:
         for name in ("position_sigma_m", "angle_sigma_rad", "readout_pause_s"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0.0):
-                raise ConfigError(f"PersonSettings.{name}", "a finite number >= 0", value)
+            check_config_number(
+                f"PersonSettings.{name}",
+                getattr(self, name),
+                lambda v: v >= 0.0,
+                "a finite number >= 0",
+            )
         for name in (
             "truncate_sigmas",
             "speed_factor",
@@ -110,12 +114,18 @@ class PersonSettings:
             "correction_s",
             "rotation_radius_m",
         ):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
-                raise ConfigError(f"PersonSettings.{name}", "a positive finite number", value)
-        value = self.correction_residual
-        if not (isinstance(value, int | float) and 0.0 <= value <= 1.0):
-            raise ConfigError("PersonSettings.correction_residual", "a fraction in [0, 1]", value)
+            check_config_number(
+                f"PersonSettings.{name}",
+                getattr(self, name),
+                lambda v: v > 0.0,
+                "a positive finite number",
+            )
+        check_config_number(
+            "PersonSettings.correction_residual",
+            self.correction_residual,
+            lambda v: 0.0 <= v <= 1.0,
+            "a fraction in [0, 1]",
+        )
 
     def scaled(self, k: float) -> PersonSettings:
         """These settings with both error sigmas times ``k`` (>= 0)."""
