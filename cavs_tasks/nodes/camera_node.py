@@ -275,10 +275,8 @@ class _FingerStream:
         """Publish the frame's red area, hand it to a calibration, and its image when due."""
         sensor = self.sensor  # replaced whole by a calibration (another thread)
         area = sensor.red_area(image)
-        reference = sensor.sc_area_px
-        r_img = area / reference if reference is not None else math.nan
-        sc = reference if reference is not None else math.nan
-        self._red_pub.publish(red_area_to_msg(RedArea(r_img, area, sc, stamp, self.frame_id)))
+        reading = RedArea.measured(area, sensor.sc_area_px, stamp, self.frame_id)
+        self._red_pub.publish(red_area_to_msg(reading))
         collection = self.collection
         if collection is not None:
             collection.add(image)

@@ -425,8 +425,7 @@ class SimNode:
     ) -> None:
         """Publish the red area of ``image`` (captured at ``stamp``, s) and its r_img."""
         area = self._detector.red_area(image)
-        reference = self._references[finger]
-        reading = RedArea(area / reference, area, reference, stamp, frame_id)
+        reading = RedArea.measured(area, self._references[finger], stamp, frame_id)
         self._red_area_pubs[finger].publish(red_area_to_msg(reading))
 
     def _arm_joints(self, pose: Pose) -> npt.NDArray[np.float64]:

@@ -450,8 +450,9 @@ def test_the_shipped_profiles_send_a_frame_unfragmented(name: str, transports: s
     assert int(builtin.get("max_msg_size", "0MB")[:-2]) * 1_000_000 > 640 * 480 * 3
 
 
-def test_the_default_profile_is_shared_memory_only_with_no_tcp() -> None:
-    # Fast DDS 2.14.5's TCP channels can hang a participant's deletion (issue 9).
+def test_the_default_profile_is_local_shm_selected_through_the_environment() -> None:
+    # Fast DDS 2.14.5's TCP channels can hang a participant's deletion (issue 9); that
+    # the default opens no TCP is test_only_the_two_host_profile_reaches_the_network.
     assert DEFAULT_PROFILE == "local_shm"
     assert set(profile_names()) == {"local_shm", "large_data"}
     path = profile_path()
@@ -592,6 +593,15 @@ def test_red_area_round_trip_maps_x_r_img_y_area_z_reference() -> None:
         red_area_to_msg(RedArea(0.1, -1.0, 10.0, 1.0, ""))
     with pytest.raises(DriverError, match=r"red_area\.vector\.z"):
         red_area_to_msg(RedArea(0.1, 1.0, math.inf, 1.0, ""))
+
+
+def test_a_measured_red_area_gets_its_r_img_over_the_reference_or_nan() -> None:
+    from cavs_tasks.drivers.ros2.conversions import RedArea
+
+    assert RedArea.measured(1234.5, 3086.25, 2.0, "f") == RedArea(0.4, 1234.5, 3086.25, 2.0, "f")
+    uncalibrated = RedArea.measured(10.0, None, 2.0, "f")
+    assert uncalibrated.red_area_px == 10.0
+    assert math.isnan(uncalibrated.r_img) and math.isnan(uncalibrated.sc_area_px)
 
 
 def test_jpeg_round_trip_and_camera_info() -> None:

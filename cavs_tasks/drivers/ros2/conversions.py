@@ -519,6 +519,15 @@ class RedArea(NamedTuple):
     frame_id: str
     """The camera's frame."""
 
+    @classmethod
+    def measured(
+        cls, red_area_px: float, sc_area_px: float | None, stamp: float, frame_id: str
+    ) -> RedArea:
+        """A frame's red area (px) and its r_img over ``sc_area_px`` (None: uncalibrated)."""
+        if sc_area_px is None:
+            return cls(math.nan, red_area_px, math.nan, stamp, frame_id)
+        return cls(red_area_px / sc_area_px, red_area_px, sc_area_px, stamp, frame_id)
+
 
 def red_area_to_msg(reading: RedArea) -> Vector3Stamped:
     """The geometry_msgs/Vector3Stamped of a red-area reading (x r_img, y area, z SC area).
