@@ -606,6 +606,18 @@ def camera_side(make_backend: Any, peer: Any) -> tuple[Ros2Backend, Any, dict[Fi
     return backend, loop, pubs
 
 
+def stepping_on_red_areas(
+    make_backend: Any, peer: Any
+) -> tuple[Ros2Backend, Any, dict[Finger, Any], Any]:
+    """:func:`camera_side` after one healthy step on both cameras, and its finger commands."""
+    backend, loop, pubs = camera_side(make_backend, peer)
+    commands = record(peer, Float64MultiArray, backend.config.topics.finger_commands)
+    publish_areas(backend, pubs, {Finger.LEFT: 200.0, Finger.RIGHT: 300.0})
+    loop.step()
+    assert loop.fault is None
+    return backend, loop, pubs, commands
+
+
 def publish_areas(
     backend: Ros2Backend, pubs: dict[Finger, Any], areas: dict[Finger, float]
 ) -> float:
@@ -667,11 +679,7 @@ def step_until_fault(loop: Any, timeout_s: float, during: Any = None) -> float:
 def test_a_nan_or_negative_red_area_is_rejected_by_name_and_the_fingers_hold(
     make_backend: Any, peer: Any
 ) -> None:
-    backend, loop, pubs = camera_side(make_backend, peer)
-    commands = record(peer, Float64MultiArray, backend.config.topics.finger_commands)
-    publish_areas(backend, pubs, {Finger.LEFT: 200.0, Finger.RIGHT: 300.0})
-    loop.step()
-    assert loop.fault is None
+    backend, loop, pubs, commands = stepping_on_red_areas(make_backend, peer)
     stats = lambda: backend.cameras.stats(Finger.LEFT)  # noqa: E731
     for bad in (math.nan, -5.0):
         publish_areas(backend, pubs, {Finger.LEFT: bad})
@@ -700,11 +708,7 @@ def test_a_nan_or_negative_red_area_is_rejected_by_name_and_the_fingers_hold(
 def test_a_silent_red_area_stream_goes_stale_and_stops_the_loop(
     make_backend: Any, peer: Any
 ) -> None:
-    backend, loop, pubs = camera_side(make_backend, peer)
-    commands = record(peer, Float64MultiArray, backend.config.topics.finger_commands)
-    publish_areas(backend, pubs, {Finger.LEFT: 200.0, Finger.RIGHT: 300.0})
-    loop.step()
-    assert loop.fault is None
+    _, loop, _, commands = stepping_on_red_areas(make_backend, peer)
     waited = step_until_fault(loop, 2.0)  # nothing published any more
     limit = loop.settings.stale_after_s
     assert loop.fault is not None and "camera stale: no new frame for" in loop.fault.reason
