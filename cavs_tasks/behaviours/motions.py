@@ -24,6 +24,7 @@ from cavs_tasks.behaviours.base import (
     CavsBehaviour,
     Limits,
     inputs,
+    number_check,
     ports,
     pose_target_check,
     require,
@@ -82,16 +83,18 @@ class MotionPlanner(Protocol):
 class TubePlanner(MotionPlanner, Protocol):
     """What the tube motions need besides: sliding, wrapping, hooking and releasing (Sec. V-C)."""
 
-    def slide_along_tube(self, start: Pose, grip_point: str) -> list[Pose]:
-        """Slide the fingertips along the tube to ``grip_point``."""
+    def slide_along_tube(self, start: Pose, grip_point: str, short_of: float = 0.0) -> list[Pose]:
+        """Slide the fingertips along the tube to ``grip_point`` (or ``short_of`` m before it)."""
         ...
 
-    def wrap_around_cylinder(self, start: Pose) -> list[Pose]:
-        """Carry the held point round the cylinder."""
+    def wrap_around_cylinder(self, start: Pose, strain: float | None = None) -> list[Pose]:
+        """Carry the held point round the cylinder (keeping ``strain`` if given)."""
         ...
 
-    def hook_on_pin(self, start: Pose) -> list[Pose]:
-        """Carry hook B over pin B and lower it on."""
+    def hook_on_pin(
+        self, start: Pose, anchor_strain: float | None = None, held_strain: float | None = None
+    ) -> list[Pose]:
+        """Carry hook B over pin B and lower it on (with the strains measured, if given)."""
         ...
 
     def release(self, start: Pose) -> list[Pose]:
@@ -266,6 +269,7 @@ class SlideAlongTube(Motion):
 
     Args:
         grip_point: A grip point of the scene ("grasp", "wrap", "hook" by default).
+        short_of_m: Stop this much tube (m, unstretched) before the grip point.
         name: Node name.
         behaviour_class_name: XML tag (set by the parser).
     """
@@ -280,6 +284,15 @@ class SlideAlongTube(Motion):
             PortInformation(str, description="a grip point of the scene"),
             text_check("a grip point name of the scene"),
         ),
+        short_of_m=(
+            PortInformation(
+                float,
+                required=False,
+                default_value=0.0,
+                description="stop this much tube (m, unstretched) before the grip point",
+            ),
+            number_check(0.0, 0.1, unit="m"),
+        ),
     )
     OUTPUT_PORTS = ports()
 
@@ -288,8 +301,9 @@ class SlideAlongTube(Motion):
         grip_point: str | None = None,
         name: str = "",
         behaviour_class_name: str | None = None,
+        short_of_m: float | None = None,
     ) -> None:
-        super().__init__(name, behaviour_class_name, grip_point=grip_point)
+        super().__init__(name, behaviour_class_name, grip_point=grip_point, short_of_m=short_of_m)
 
     def plan(self, planner: MotionPlanner, start: Pose, values: Mapping[str, Any]) -> list[Pose]:
         """``planner.slide_along_tube``.
@@ -299,22 +313,60 @@ class SlideAlongTube(Motion):
         """
         if not isinstance(planner, TubePlanner):
             raise ConfigError(f"{self.name}.planner", "a TubePlanner", type(planner).__name__)
-        return planner.slide_along_tube(start, values["grip_point"])
+        short = values.get("short_of_m") or 0.0
+        if not short:
+            return planner.slide_along_tube(start, values["grip_point"])
+        return planner.slide_along_tube(start, values["grip_point"], short_of=short)
 
     def grip_point(self, values: Mapping[str, Any]) -> str | None:
         """The grip point slid to."""
         return str(values["grip_point"])
 
 
-class WrapAroundCylinder(PortlessMotion):
-    """Carry the held tube round the cylinder, keeping it in contact (Sec. V-C, step 3; SC)."""
+class WrapAroundCylinder(Motion):
+    """Carry the held tube round the cylinder, keeping it in contact (Sec. V-C, step 3; SC).
+
+    Args:
+        strain: The strain the tube is held at now, as measured (for example
+            by :class:`~cavs_tasks.behaviours.prestretch.Prestretch`); the
+            wrap keeps it. Without it the plan's strains are used.
+        name: Node name.
+        behaviour_class_name: XML tag (set by the parser).
+    """
 
     PLANNER = TubePlanner
     METHOD = "wrap_around_cylinder"
     KIND = "wrap"
     INSTRUCTION = "Wrap the tube around the cylinder, keeping it in contact"
-    PORTS = inputs()
+    PORTS = inputs(
+        strain=(
+            PortInformation(
+                float, required=False, description="the tube's measured strain to keep, fraction"
+            ),
+            number_check(0.0, 0.5, unit="(fraction)"),
+        ),
+    )
     OUTPUT_PORTS = ports()
+
+    def __init__(
+        self,
+        strain: float | None = None,
+        name: str = "",
+        behaviour_class_name: str | None = None,
+    ) -> None:
+        super().__init__(name, behaviour_class_name, strain=strain)
+
+    def plan(self, planner: MotionPlanner, start: Pose, values: Mapping[str, Any]) -> list[Pose]:
+        """``planner.wrap_around_cylinder``, with the measured strain when given.
+
+        Raises:
+            ConfigError: If the planner is not a :class:`TubePlanner`.
+        """
+        if not isinstance(planner, TubePlanner):
+            raise ConfigError(f"{self.name}.planner", "a TubePlanner", type(planner).__name__)
+        if values["strain"] is None:
+            return planner.wrap_around_cylinder(start)
+        return planner.wrap_around_cylinder(start, strain=values["strain"])
 
 
 class HookOnPin(PortlessMotion):

@@ -142,6 +142,8 @@ class SlideUntil(SlideAlongTube):
         bias_y: The wrist's y bias, N.
         name: Node name.
         behaviour_class_name: XML tag (set by the parser).
+        short_of_m: Head for this much tube (m, unstretched) before the
+            grip point (:class:`~cavs_tasks.behaviours.motions.SlideAlongTube`).
 
     Setup kwargs: ``robot`` (with ``wrench`` for a pull condition),
     ``friction``, ``planner``.
@@ -197,8 +199,9 @@ class SlideUntil(SlideAlongTube):
         bias_y: float | None = None,
         name: str = "",
         behaviour_class_name: str | None = None,
+        short_of_m: float | None = None,
     ) -> None:
-        super().__init__(grip_point, name, behaviour_class_name)
+        super().__init__(grip_point, name, behaviour_class_name, short_of_m=short_of_m)
         given = {
             "until": until,
             "threshold": threshold,

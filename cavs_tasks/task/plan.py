@@ -79,8 +79,12 @@ class Planner:
         That piece is laid in SC at the wrap strain, and the capstan friction
         of the cylinder keeps it there afterwards.
         """
+        return self.anchor_material_at(None)
+
+    def anchor_material_at(self, strain: float | None) -> float:
+        """:attr:`anchor_material` for an anchor laid at ``strain`` (None: the wrap strain), m."""
         _, _, at = self._departure()
-        return at / (1.0 + self.scene.strains.wrap)
+        return at / (1.0 + (self.scene.strains.wrap if strain is None else strain))
 
     @property
     def hook_strain(self) -> float:
@@ -127,13 +131,33 @@ class Planner:
             )
         return start + beyond * (1.0 + strain) * u, u
 
-    def held_point(self, pose: Pose, route: str) -> float:
-        """The material point (m from hook A) the fingers hold at ``pose``, as planned."""
+    def held_point(
+        self,
+        pose: Pose,
+        route: str,
+        strain: float | None = None,
+        anchor_strain: float | None = None,
+    ) -> float:
+        """The material point (m from hook A) the fingers hold at ``pose``.
+
+        Args:
+            pose: The tool's pose.
+            route: "straight" (before the wrap) or "wrapped".
+            strain: The strain of the piece held behind the fingers (the
+                scene's slide strain, as planned, if None).
+            anchor_strain: On the wrapped route, the strain the anchor piece
+                was laid at (the scene's wrap strain if None).
+        """
+        held = self.scene.strains.slide if strain is None else strain
         xy = self._plate_xy(pose)
         if route == "straight":
-            return float(np.hypot(*(xy - self._pin_a))) / (1.0 + self.scene.strains.slide)
+            return self.straight_span(pose) / (1.0 + held)
         start, u, _ = self._departure()
-        return self.anchor_material + float((xy - start) @ u) / (1.0 + self.scene.strains.slide)
+        return self.anchor_material_at(anchor_strain) + float((xy - start) @ u) / (1.0 + held)
+
+    def straight_span(self, pose: Pose) -> float:
+        """Length of the straight tube from pin A to the fingers at ``pose`` (unwrapped), m."""
+        return float(np.hypot(*(self._plate_xy(pose) - self._pin_a)))
 
     # -- named targets --------------------------------------------------------
 
@@ -181,13 +205,19 @@ class Planner:
         """A straight move to a named or explicit pose."""
         return self._checked("move_to", [self.resolve_pose(target)])
 
-    def slide_along_tube(self, start: Pose, grip_point: str) -> list[Pose]:
-        """Slide the fingertips along the tube until ``grip_point`` is between them."""
+    def slide_along_tube(self, start: Pose, grip_point: str, short_of: float = 0.0) -> list[Pose]:
+        """Slide the fingertips along the tube until ``grip_point`` is between them.
+
+        Args:
+            start: The tool's pose.
+            grip_point: A grip point of the scene.
+            short_of: Stop this much tube (m, unstretched) before the grip point.
+        """
         gp = self.scene.grip_point(grip_point)
-        xy, u = self.route_point(gp.s, gp.route, self.scene.strains.slide)
+        xy, u = self.route_point(gp.s - short_of, gp.route, self.scene.strains.slide)
         return self._checked("slide_along_tube", [self._base(xy, start.position[2], u)])
 
-    def wrap_around_cylinder(self, start: Pose) -> list[Pose]:
+    def wrap_around_cylinder(self, start: Pose, strain: float | None = None) -> list[Pose]:
         """Carry the held point round the cylinder, keeping the tube's strain constant.
 
         The held material point is inferred from the start pose on the straight
@@ -195,11 +225,19 @@ class Planner:
         that point's length times (1 + wrap strain), from the start's polar
         angle about the cylinder until the route's arc reaches that of the
         final route; the last waypoint lies on the final route's last tangent.
+
+        Args:
+            start: The tool's pose.
+            strain: The strain the tube is held at now, as measured (for
+                example by :class:`~cavs_tasks.behaviours.prestretch.Prestretch`):
+                the wrap keeps it, so the route keeps its present length. None
+                plans with the scene's strains: the held point at the slide
+                strain, then stretched to the wrap strain.
         """
         sc = self.scene
         xy0 = self._plate_xy(start)
-        s_held = self.held_point(start, "straight")
-        target_len = s_held * (1.0 + sc.strains.wrap)
+        s_held = self.held_point(start, "straight", strain)
+        target_len = s_held * (1.0 + (sc.strains.wrap if strain is None else strain))
         d_start, u_end, at = self._departure()
         if target_len <= at:
             raise ConfigError("wrap", f"a held point past {at:.3f} m of route", s_held)
@@ -242,15 +280,25 @@ class Planner:
         rt = taut_route(pin_a, xy, self.circle, sigma, theta)
         return xy, rt.sigma, rt.theta, rt.end_direction
 
-    def hook_on_pin(self, start: Pose) -> list[Pose]:
+    def hook_on_pin(
+        self, start: Pose, anchor_strain: float | None = None, held_strain: float | None = None
+    ) -> list[Pose]:
         """Carry hook B over pin B, stretching the tube, and lower it onto the pin.
 
         The held point is inferred from the start pose on the final route's
         last tangent; hook B is the tube's end, ``length - s`` beyond the fingers.
+
+        Args:
+            start: The tool's pose.
+            anchor_strain: The strain the anchor piece was laid at, as
+                measured when wrapping (the scene's wrap strain if None).
+            held_strain: The strain of the piece between the cylinder and the
+                fingers, as measured (the scene's slide strain if None).
         """
         sc = self.scene
         _, u, _ = self._departure()
-        tail = sc.tube.length - self.held_point(start, "wrapped")
+        s_held = self.held_point(start, "wrapped", held_strain, anchor_strain)
+        tail = sc.tube.length - s_held
         over = self._pin_b - tail * u
         h = sc.heights
         return self._checked(
@@ -262,7 +310,9 @@ class Planner:
             ],
         )
 
-    def hook_stretch(self, start: Pose) -> float:
+    def hook_stretch(
+        self, start: Pose, anchor_strain: float | None = None, held_strain: float | None = None
+    ) -> float:
         """How far the plan's hooking stretches the piece held behind the fingers, m.
 
         With hook B over pin B (the second waypoint of :meth:`hook_on_pin`) the
@@ -271,11 +321,12 @@ class Planner:
         point inferred from ``start`` as :meth:`hook_on_pin` does. A robot
         that measures the real stretch (the pull over the piece's stiffness)
         knows from the difference how far off the plan hook B really is.
+        ``anchor_strain`` and ``held_strain`` are as for :meth:`hook_on_pin`.
         """
         depart, u, _ = self._departure()
-        s_held = self.held_point(start, "wrapped")
+        s_held = self.held_point(start, "wrapped", held_strain, anchor_strain)
         over = self._pin_b - (self.scene.tube.length - s_held) * u
-        return float((over - depart) @ u) - (s_held - self.anchor_material)
+        return float((over - depart) @ u) - (s_held - self.anchor_material_at(anchor_strain))
 
     def release(self, start: Pose) -> list[Pose]:
         """Slide the fingertips up off the tube along the finger axis."""

@@ -69,25 +69,34 @@ class FakePlanner:
         self.calls.append(("retreat", target))
         return self._checked([self.resolve_pose(target)])
 
-    def slide_along_tube(self, start: Pose, grip_point: str) -> list[Pose]:
-        """One waypoint: the pose named ``slide_along_tube:<grip_point>``, or ``start``."""
-        self.calls.append(("slide_along_tube", grip_point))
+    def slide_along_tube(self, start: Pose, grip_point: str, short_of: float = 0.0) -> list[Pose]:
+        """One waypoint: the pose named ``slide_along_tube:<grip_point>``, or ``start``.
+
+        A ``short_of`` other than 0 is recorded with the call.
+        """
+        self.calls.append(
+            ("slide_along_tube", grip_point)
+            if not short_of
+            else ("slide_along_tube", grip_point, f"{short_of:g}")
+        )
         return self._checked([self.poses.get(f"slide_along_tube:{grip_point}", start)])
 
-    def wrap_around_cylinder(self, start: Pose) -> list[Pose]:
-        """One waypoint: the pose named ``wrap_around_cylinder``, or ``start``."""
-        return self._named("wrap_around_cylinder", start)
+    def wrap_around_cylinder(self, start: Pose, strain: float | None = None) -> list[Pose]:
+        """One waypoint: the pose named ``wrap_around_cylinder``, or ``start``; records strain."""
+        return self._named("wrap_around_cylinder", start, strain)
 
-    def hook_on_pin(self, start: Pose) -> list[Pose]:
-        """One waypoint: the pose named ``hook_on_pin``, or ``start``."""
-        return self._named("hook_on_pin", start)
+    def hook_on_pin(
+        self, start: Pose, anchor_strain: float | None = None, held_strain: float | None = None
+    ) -> list[Pose]:
+        """One waypoint: the pose named ``hook_on_pin``, or ``start``; records ``anchor_strain``."""
+        return self._named("hook_on_pin", start, anchor_strain)
 
     def release(self, start: Pose) -> list[Pose]:
         """One waypoint: the pose named ``release``, or ``start``."""
         return self._named("release", start)
 
-    def _named(self, method: str, start: Pose) -> list[Pose]:
-        self.calls.append((method,))
+    def _named(self, method: str, start: Pose, strain: float | None = None) -> list[Pose]:
+        self.calls.append((method,) if strain is None else (method, f"{strain:g}"))
         return self._checked([self.poses.get(method, start)])
 
     def _checked(self, waypoints: list[Pose]) -> list[Pose]:

@@ -5,6 +5,7 @@ Status legend in the comments: S success, F failure, R running, I invalid.
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from py_trees.behaviours import Success
 from py_trees.common import Status
@@ -23,7 +24,7 @@ from cavs_tasks.behaviours import (
 from cavs_tasks.drivers.base import MotionState, Pose, Workspace
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.task.plan import Planner
-from cavs_tasks.testing import MotionOutcome, make_robot, tick_n
+from cavs_tasks.testing import FakePlanner, MotionOutcome, make_robot, tick_n
 
 S, F, R, I = Status.SUCCESS, Status.FAILURE, Status.RUNNING, Status.INVALID  # noqa: E741
 DT = 1 / 30
@@ -191,3 +192,75 @@ def test_nominal_plan_starts_where_the_routine_would(planner: Planner) -> None:
     node = SlideAlongTube("hook")
     start = planner.nominal_start("slide_along_tube", "hook")
     assert node.nominal_plan(planner) == planner.slide_along_tube(start, "hook")
+
+
+def test_a_wrap_given_the_measured_strain_keeps_the_route_as_long_as_it_is(
+    planner: Planner,
+) -> None:
+    # The tube stretched 10 % by feel (Prestretch) at the wrap's start: the wrap
+    # carries the held point round on the locus of the same route length, rather
+    # than re-stretching from the plan's slide strain to its wrap strain.
+    at_wrap = planner.nominal_start("wrap_around_cylinder")
+    span = planner.straight_span(at_wrap)
+    end = planner.wrap_around_cylinder(at_wrap, strain=0.10)[-1]
+    d_start, u, at = planner._departure()
+    along = float((end.xyz[:2] - planner._origin[:2] - d_start) @ u)
+    assert at + along == pytest.approx(span, abs=1e-9)
+    # Without it, the plan's strains: the route grows by (1 + wrap) / (1 + slide).
+    planned = planner.wrap_around_cylinder(at_wrap)[-1]
+    along = float((planned.xyz[:2] - planner._origin[:2] - d_start) @ u)
+    strains = planner.scene.strains
+    assert at + along == pytest.approx(span * (1 + strains.wrap) / (1 + strains.slide), abs=1e-9)
+
+
+def test_the_wrap_passes_its_strain_port_to_the_planner(planner: Planner) -> None:
+    fake = FakePlanner()
+    robot = make_robot(start=fake.poses["home"])
+    for leaf, call in (
+        (WrapAroundCylinder(strain=0.1), ("wrap_around_cylinder", "0.1")),
+        (WrapAroundCylinder(), ("wrap_around_cylinder",)),
+    ):
+        setup(leaf, **robot.setup_kwargs(fake))
+        tick_n(leaf, 5, clock=robot.clock, dt=DT)
+        assert fake.calls[-1] == call
+    with pytest.raises(ConfigError, match="strain"):
+        WrapAroundCylinder(strain=-0.1)
+
+
+def test_an_anchor_laid_at_a_higher_strain_puts_hook_b_further_along(planner: Planner) -> None:
+    # Less tube in the anchor piece leaves more beyond the fingers: hook B lies
+    # further from the cylinder, so the plan lowers the tool closer to it.
+    at_hook = planner.nominal_start("hook_on_pin")
+    strain = planner.scene.strains.wrap
+    _, u, at = planner._departure()
+    more = at / (1 + strain) - at / (1 + strain + 0.01)
+    base = planner.hook_on_pin(at_hook)[-1].xyz
+    moved = planner.hook_on_pin(at_hook, anchor_strain=strain + 0.01)[-1].xyz
+    assert float((moved - base)[:2] @ u) == pytest.approx(-more, abs=1e-9)
+    # The held piece is the same tube, so it needs that much less stretch.
+    assert planner.hook_stretch(at_hook, anchor_strain=strain + 0.01) == pytest.approx(
+        planner.hook_stretch(at_hook) - more, abs=1e-9
+    )
+
+
+def test_a_slide_short_of_its_grip_point_stops_that_much_tube_before_it(planner: Planner) -> None:
+    lift = planner.resolve_pose("lift")
+    full = planner.slide_along_tube(lift, "wrap")[-1].xyz
+    short = planner.slide_along_tube(lift, "wrap", short_of=0.008)[-1].xyz
+    # 8 mm of tube at the plan's slide strain, back toward pin A along the straight route.
+    back = 0.008 * (1 + planner.scene.strains.slide)
+    assert float(np.hypot(*(full - short)[:2])) == pytest.approx(back, abs=1e-9)
+    assert planner.held_point(Pose(tuple(short)), "straight") == pytest.approx(
+        planner.scene.grip_point("wrap").s - 0.008, abs=1e-9
+    )
+    fake = FakePlanner()
+    robot = make_robot(start=fake.poses["home"])
+    for leaf, call in (
+        (SlideAlongTube("wrap", short_of_m=0.008), ("slide_along_tube", "wrap", "0.008")),
+        (SlideAlongTube("wrap"), ("slide_along_tube", "wrap")),
+    ):
+        setup(leaf, **robot.setup_kwargs(fake))
+        tick_n(leaf, 5, clock=robot.clock, dt=DT)
+        assert fake.calls[-1] == call
+    with pytest.raises(ConfigError, match="short_of_m"):
+        SlideAlongTube("wrap", short_of_m=-0.001)
