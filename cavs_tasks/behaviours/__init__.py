@@ -10,6 +10,8 @@ tug checks the seating; a bounded search on a miss), :class:`Release`,
 :class:`Retreat`. A person's step: :class:`OperatorStep`. A measured value
 checked: :class:`CheckRange`. The tube's stiffness measured:
 :class:`EstimateAxialStiffness` (stretch in SC and read the wrist). The
+tube stretched to a strain or to the grip's limit before the wrap, by feel:
+:class:`Prestretch`. The
 wrist zeroed and an SC hold squeezed as the pull rises: :class:`TareWrist`,
 :class:`PullReaction`.
 
@@ -41,6 +43,7 @@ from cavs_tasks.behaviours.motions import (
 )
 from cavs_tasks.behaviours.open_fingers import OpenFingers
 from cavs_tasks.behaviours.operator import OperatorStep
+from cavs_tasks.behaviours.prestretch import Prestretch
 from cavs_tasks.behaviours.pull import PullReaction, TareWrist
 from cavs_tasks.behaviours.slide_until import SlideCondition, SlideUntil
 from cavs_tasks.behaviours.stiffness import EstimateAxialStiffness
@@ -63,6 +66,7 @@ LEAVES: tuple[type[CavsBehaviour], ...] = (
     Retreat,
     OperatorStep,
     EstimateAxialStiffness,
+    Prestretch,
     TareWrist,
     PullReaction,
 )
@@ -97,6 +101,7 @@ __all__ = [
     "OpenFingers",
     "OperatorStep",
     "PortCheck",
+    "Prestretch",
     "PullReaction",
     "Release",
     "Retreat",
