@@ -52,7 +52,14 @@ from cavs_tasks.behaviours.slide_until import PullFilter
 from cavs_tasks.drivers.base import MotionState, Pose, Robot, WristWrench
 from cavs_tasks.errors import DriverError
 
-__all__ = ["SLIP_NOISE_M", "TUG_STEP_M", "TUG_WINDOW", "HookWithSearch", "search_offsets"]
+__all__ = [
+    "SLIP_NOISE_M",
+    "TUG_STEP_M",
+    "TUG_WINDOW",
+    "HookWithSearch",
+    "search_offsets",
+    "search_pattern",
+]
 
 TUG_WINDOW = 6
 """Wrist readings averaged at each stand-still of the tug, samples (one a
@@ -72,6 +79,10 @@ SLIP_NOISE_M = 0.0005
 """A slip estimate below this is taken as the wrist's noise, m: 0.058 N (the
 sd of a change of two 6-reading means) over the 133 N/m of a 150 mm piece of
 EA 20 N is 0.44 mm."""
+
+SURVEY_WINDOW = 20
+"""Wrist readings averaged for the held piece's pull before the first lowering:
+0.022 N sd, 0.1 % of strain on a tube of EA 20 N (0.15 mm on the 150 mm piece)."""
 
 TUG_STEP_M = 0.00025
 """One step of the tug, m. Once the eye's slack is taken up, a step stretches
@@ -93,6 +104,19 @@ def search_offsets(step: float, tries: int) -> list[float]:
     return out
 
 
+def search_pattern(step: float, across: float, tries: int) -> list[tuple[float, float]]:
+    """The search: each offset of :func:`search_offsets` along the tube, then ``across`` aside.
+
+    (0, 0), (0, +across), (0, -across), (-step, 0), (-step, +across), ...,
+    ``tries`` of them, (along, across) in m; along only when ``across`` is 0.
+    """
+    sides = (0.0, across, -across) if across > 0.0 else (0.0,)
+    out: list[tuple[float, float]] = []
+    for along in search_offsets(step, tries):
+        out.extend((along, side) for side in sides)
+    return out[:tries]
+
+
 class HookWithSearch(CavsBehaviour):
     """Lower hook B on pin B, tug to check it seated, and search along the tube on a miss (SC).
 
@@ -107,8 +131,17 @@ class HookWithSearch(CavsBehaviour):
             (:meth:`~cavs_tasks.task.plan.Planner.hook_stretch`), the first miss
             re-centres the search where the measured stretch puts hook B.
         bias_y: The wrist's y bias, N.
+        anchor_strain: The strain the anchor piece was laid at, as measured
+            when wrapping (:class:`~cavs_tasks.behaviours.prestretch.Prestretch`);
+            the plan places hook B with it. Without it, the plan's wrap strain.
+        axial_stiffness_n: The tube's EA as measured (``Prestretch``), N. With
+            it and the bias, the leaf first reads the held piece's pull
+            standing still: the pull over EA is that piece's strain, which
+            tells where on the tube the fingers hold, and so where hook B is.
+            Without it, the plan's slide strain.
         tries: Most lowerings.
         search_step: Offset between tries along the tube, m.
+        across_step: Offset of the tries to each side of the tube, m (0: along only).
         max_tug: Farthest the tug steps back, m: the eye's slack both ways.
         seat_drop: Fall of the pull within one tug step that shows the hook seated, N.
         max_slip: Most tube the grip may have let slip through over the tries, m.
@@ -120,8 +153,6 @@ class HookWithSearch(CavsBehaviour):
     """
 
     PORTS = inputs(
-        # 9 tries of 2 mm: +-8 mm along the tube, twice the largest miss of the
-        # open-loop hook on the default band's draws (README, "Closed-loop leaves").
         bias_x=(
             PortInformation(float, required=False, description="the wrist's x bias, N (TareWrist)"),
             number_check(-50, 50, unit="N"),
@@ -130,9 +161,23 @@ class HookWithSearch(CavsBehaviour):
             PortInformation(float, required=False, description="the wrist's y bias, N (TareWrist)"),
             number_check(-50, 50, unit="N"),
         ),
+        anchor_strain=(
+            PortInformation(
+                float, required=False, description="the anchor piece's measured strain, fraction"
+            ),
+            number_check(0.0, 0.5, unit="(fraction)"),
+        ),
+        axial_stiffness_n=(
+            PortInformation(
+                float, required=False, description="the tube's EA as measured (Prestretch), N"
+            ),
+            number_check(0.0, 1000.0, lo_open=True, unit="N"),
+        ),
+        # 15 tries: 5 places along the tube 2 mm apart (+-4 mm about the re-centred
+        # plan), each straight on and 1.2 mm to either side.
         tries=(
             PortInformation(
-                int, required=False, default_value=9, description="most lowerings of hook B"
+                int, required=False, default_value=15, description="most lowerings of hook B"
             ),
             count_check(1, 20),
         ),
@@ -146,6 +191,18 @@ class HookWithSearch(CavsBehaviour):
                 description="offset between tries along the tube, m",
             ),
             number_check(0.0, 0.01, lo_open=True, unit="m"),
+        ),
+        # 1.2 mm: pin B up to 1 mm off in x and y lies up to 1.4 mm across the tube;
+        # with the band's tightest 1.5 mm tolerance a hook 1.4 mm aside catches only
+        # within 0.5 mm along, one moved 1.2 mm toward it within 1.5 mm.
+        across_step=(
+            PortInformation(
+                float,
+                required=False,
+                default_value=0.0012,
+                description="offset of the tries to each side of the tube, m (0: along only)",
+            ),
+            number_check(0.0, 0.005, unit="m"),
         ),
         # 6 mm: a 9 mm eye on a 4 mm pin has 5 mm of slack, plus a step.
         max_tug=(
@@ -189,14 +246,18 @@ class HookWithSearch(CavsBehaviour):
     OUTPUT_PORTS = ports(
         tries_used=PortInformation(int, description="lowerings until the hook seated"),
         offset_m=PortInformation(float, description="the search offset it seated at, m"),
+        across_m=PortInformation(float, description="the offset across the tube it seated at, m"),
     )
 
     def __init__(
         self,
         bias_x: float | None = None,
         bias_y: float | None = None,
+        anchor_strain: float | None = None,
+        axial_stiffness_n: float | None = None,
         tries: int | None = None,
         search_step: float | None = None,
+        across_step: float | None = None,
         max_tug: float | None = None,
         seat_drop: float | None = None,
         max_slip: float | None = None,
@@ -209,8 +270,11 @@ class HookWithSearch(CavsBehaviour):
             behaviour_class_name,
             bias_x=bias_x,
             bias_y=bias_y,
+            anchor_strain=anchor_strain,
+            axial_stiffness_n=axial_stiffness_n,
             tries=tries,
             search_step=search_step,
+            across_step=across_step,
             max_tug=max_tug,
             seat_drop=seat_drop,
             max_slip=max_slip,
@@ -221,6 +285,7 @@ class HookWithSearch(CavsBehaviour):
         self._values: dict[str, Any] = {}
         self._phase = ""
         self._offsets: list[float] = []
+        self._across: list[float] = []
         self._try = 0
         self._over_clear: Pose | None = None
         self._over_down: Pose | None = None
@@ -237,6 +302,7 @@ class HookWithSearch(CavsBehaviour):
         self._stiffness = 0.0
         self._previous: tuple[float, float] | None = None
         self._start: Pose | None = None
+        self._strains: dict[str, float] = {}
 
     def bind(self, kwargs: Mapping[str, Any]) -> None:
         """Take ``robot`` and ``planner``."""
@@ -253,13 +319,44 @@ class HookWithSearch(CavsBehaviour):
         self._values = v = self.read_inputs()
         self._wrench()
         self._start = self._robot.arm.pose()
-        clear_start, over_clear, over_down = self._planner.hook_on_pin(self._start)
-        self._over_clear, self._over_down = over_clear, over_down
-        self._u = tool_axis_in_plane(over_clear.orientation, "x")
-        self._offsets = search_offsets(v["search_step"], v["tries"])
+        pattern = search_pattern(v["search_step"], v["across_step"], v["tries"])
+        self._offsets = [along for along, _ in pattern]
+        self._across = [side for _, side in pattern]
         self._try = 0
         self._results = []
         self._slipped, self._stiffness, self._previous = 0.0, 0.0, None
+        self._strains = {} if v["anchor_strain"] is None else {"anchor_strain": v["anchor_strain"]}
+        if (
+            v["axial_stiffness_n"] is not None
+            and v["bias_x"] is not None
+            and v["bias_y"] is not None
+        ):
+            # Read the held piece's pull first: its strain places the fingers on the tube.
+            self._u = tool_axis_in_plane(self._start.orientation, "x")
+            self._filter = PullFilter(SURVEY_WINDOW)
+            self._phase = "survey"
+            self.feedback_message = "reading the held piece's pull"
+            return
+        self._plan_and_lower()
+
+    def _survey(self) -> Status:
+        """Read the held piece's pull standing still; its strain over EA places the plan."""
+        v = self._values
+        self._filter.add(self._wrench(), self.name)
+        if not self._filter.full:
+            return Status.RUNNING
+        pull = self._along(self._filter.mean()) - self._along((v["bias_x"], v["bias_y"]))
+        self._strains["held_strain"] = max(pull, 0.0) / v["axial_stiffness_n"]
+        self._plan_and_lower()
+        return Status.RUNNING
+
+    def _plan_and_lower(self) -> None:
+        """Plan the hooking from the start, with the strains measured; send the first lowering."""
+        assert self._planner is not None and self._start is not None
+        planned = self._planner.hook_on_pin(self._start, **self._strains)
+        clear_start, over_clear, over_down = planned
+        self._over_clear, self._over_down = over_clear, over_down
+        self._u = tool_axis_in_plane(over_clear.orientation, "x")
         self._send([clear_start, *self._at(0)], self._planner.speed("hook"))
 
     def _offset(self, k: int) -> float:
@@ -269,12 +366,20 @@ class HookWithSearch(CavsBehaviour):
     def _at(self, k: int) -> list[Pose]:
         """The try-``k`` poses over the pin and down on it."""
         assert self._over_clear is not None and self._over_down is not None
-        off = self._offset(k)
+        off, side = self._offset(k), self._across[k]
+        dx = off * self._u[0] - side * self._u[1]
+        dy = off * self._u[1] + side * self._u[0]
         out = []
         for pose in (self._over_clear, self._over_down):
             x, y, z = pose.position
-            out.append(Pose((x + off * self._u[0], y + off * self._u[1], z), pose.orientation))
+            out.append(Pose((x + dx, y + dy, z), pose.orientation))
         return out
+
+    def _where(self, k: int) -> str:
+        """Try ``k``'s place in words: its offset along the tube, and across if any."""
+        side = self._across[k]
+        words = f"try {k + 1} at {self._offset(k) * 1000:+.1f} mm"
+        return words + (f", {side * 1000:+.1f} mm across" if side else "")
 
     def _send(self, waypoints: list[Pose], speed: float) -> None:
         assert self._robot is not None
@@ -302,6 +407,8 @@ class HookWithSearch(CavsBehaviour):
         assert self._robot is not None and self._planner is not None
         if self._phase == "relieve":
             return Status.SUCCESS if self._arrived() else Status.RUNNING
+        if self._phase == "survey":
+            return self._survey()
         if self._phase in ("lower", "step"):
             if not self._arrived():
                 return Status.RUNNING
@@ -323,17 +430,18 @@ class HookWithSearch(CavsBehaviour):
         v = self._values
         if fall >= v["seat_drop"]:
             self._results.append(
-                f"try {self._try + 1} at {self._offset(self._try) * 1000:+.1f} mm: seated "
+                f"{self._where(self._try)}: seated "
                 f"(pull fell {fall:.2f} N in one step, after a {self._tugged * 1000:.1f} mm tug)"
             )
             self.write_output("tries_used", self._try + 1)
             self.write_output("offset_m", self._offset(self._try))
+            self.write_output("across_m", self._across[self._try])
             self.feedback_message = "hook B seated: " + "; ".join(self._results)
             return self._relieve()
         if self._tugged + 1e-9 < v["max_tug"]:
             return self._step_back()
         self._results.append(
-            f"try {self._try + 1} at {self._offset(self._try) * 1000:+.1f} mm: missed "
+            f"{self._where(self._try)}: missed "
             f"(pull fell {self._fall(self._ref):.2f} N over a {self._tugged * 1000:.1f} mm tug)"
         )
         if self._tugged > 0.0:
@@ -368,9 +476,11 @@ class HookWithSearch(CavsBehaviour):
             return
         assert self._start is not None
         pull = self._along(self._ref) - self._along((v["bias_x"], v["bias_y"]))
-        centre = float(stretch(self._start)) + self._offset(0) - pull / self._stiffness
-        rest = search_offsets(v["search_step"], len(self._offsets) - 1)
-        self._offsets = [self._offsets[0], *(centre + d for d in rest)]
+        planned = stretch(self._start, **self._strains)
+        centre = float(planned) + self._offset(0) - pull / self._stiffness
+        rest = search_pattern(v["search_step"], v["across_step"], len(self._offsets) - 1)
+        self._offsets = [self._offsets[0], *(centre + along for along, _ in rest)]
+        self._across = [self._across[0], *(side for _, side in rest)]
         self._slipped = 0.0  # the measured stretch already counts the slips so far
         self._previous = (self._offset(0), self._along(self._ref))
         self._results[-1] += f"; stretch {pull / self._stiffness * 1000:.1f} mm measured"

@@ -14,7 +14,7 @@ from py_trees.common import Status
 
 from cavs_tasks.behaviours import CentreOnTube, HookWithSearch
 from cavs_tasks.behaviours.base import tool_axis_in_plane
-from cavs_tasks.behaviours.hook_search import search_offsets
+from cavs_tasks.behaviours.hook_search import search_offsets, search_pattern
 from cavs_tasks.drivers.base import Finger
 from cavs_tasks.task.plan import Planner
 from cavs_tasks.testing import FakeWrench, make_robot
@@ -121,9 +121,43 @@ def test_search_offsets_alternate_about_the_plan() -> None:
     assert search_offsets(0.002, 1) == [0.0] and search_offsets(0.002, 0) == []
 
 
+def test_the_search_pattern_tries_each_place_straight_on_then_to_either_side() -> None:
+    mm = [(round(a * 1000, 6), round(c * 1000, 6)) for a, c in search_pattern(0.002, 0.0012, 5)]
+    assert mm == [(0.0, 0.0), (0.0, 1.2), (0.0, -1.2), (-2.0, 0.0), (-2.0, 1.2)]
+    along_only = [(round(a * 1000, 6), c) for a, c in search_pattern(0.002, 0.0, 3)]
+    assert along_only == [(0.0, 0.0), (-2.0, 0.0), (2.0, 0.0)]
+
+
+def test_a_hook_aside_the_pin_seats_on_a_try_across_the_tube(planner: Planner) -> None:
+    robot, wrench = _hook_rig(planner)
+    start = robot.arm.pose()
+    leaf = HookWithSearch(tries=3)
+    leaf.setup(**robot.setup_kwargs(planner))
+    status = Status.RUNNING
+    for _ in range(3000):
+        status = _tick(leaf, robot)
+        if "try 3: tugging, 1.5 mm" in leaf.feedback_message:
+            wrench.set((-0.3, 0.2, 0.0))  # only the third try, 1.2 mm to the right, hooks
+        if status is not Status.RUNNING:
+            break
+    assert status is Status.SUCCESS, leaf.feedback_message
+    message = leaf.feedback_message
+    assert "try 1 at +0.0 mm: missed" in message
+    assert "try 2 at +0.0 mm, +1.2 mm across: missed" in message
+    assert "try 3 at +0.0 mm, -1.2 mm across: seated" in message
+    assert leaf.outputs["across_m"] == pytest.approx(-0.0012)
+    # The third lowering stood 1.2 mm to the side of the planned one, square to the tube.
+    planned = planner.hook_on_pin(start)[-1]
+    ux, uy = tool_axis_in_plane(planned.orientation, "x")
+    lowered = [c for c in robot.arm.calls if len(c.waypoints) == 3][-1].waypoints[-1].position
+    dx, dy = lowered[0] - planned.position[0], lowered[1] - planned.position[1]
+    assert (dx * ux + dy * uy) == pytest.approx(0.0, abs=1e-9)
+    assert (-dx * uy + dy * ux) == pytest.approx(-0.0012, abs=1e-9)
+
+
 def test_a_hook_that_never_seats_fails_after_every_try_with_each_reported(planner: Planner) -> None:
     robot, _ = _hook_rig(planner)
-    leaf = HookWithSearch(tries=3)
+    leaf = HookWithSearch(tries=3, across_step=0.0)
     leaf.setup(**robot.setup_kwargs(planner))
     assert _until_done(leaf, robot) is Status.FAILURE
     message = leaf.feedback_message
@@ -134,7 +168,7 @@ def test_a_hook_that_never_seats_fails_after_every_try_with_each_reported(planne
 
 def test_a_sharp_fall_during_a_tug_is_a_seated_hook(planner: Planner) -> None:
     robot, wrench = _hook_rig(planner)
-    leaf = HookWithSearch()
+    leaf = HookWithSearch(across_step=0.0)
     leaf.setup(**robot.setup_kwargs(planner))
     status = Status.RUNNING
     for _ in range(3000):
@@ -185,7 +219,7 @@ def test_a_tube_slipping_through_the_grip_stops_the_search_with_the_tube_held(
         wrench.set((-newtons * ux, -newtons * uy, 0.0))
 
     pull(1.0)
-    leaf = HookWithSearch(tries=2)
+    leaf = HookWithSearch(tries=2, across_step=0.0)
     leaf.setup(**robot.setup_kwargs(planner))
     status, seen = Status.RUNNING, ""
     for _ in range(4000):
@@ -243,3 +277,14 @@ def test_the_first_miss_recentres_the_search_on_the_measured_stretch(planner: Pl
     shown = float(re.search(r"try 2 at ([-+]\d+\.\d) mm", message).group(1))  # type: ignore[union-attr]
     assert shown == pytest.approx(expected, abs=0.15)
     assert shown == pytest.approx(1.9, abs=0.4)
+
+
+def test_the_measured_anchor_strain_places_the_first_lowering(planner: Planner) -> None:
+    robot, _ = _hook_rig(planner)
+    start = robot.arm.pose()
+    leaf = HookWithSearch(tries=1, anchor_strain=0.10)
+    leaf.setup(**robot.setup_kwargs(planner))
+    _tick(leaf, robot)
+    lowered = robot.arm.calls[0].waypoints[-1].position
+    assert lowered == pytest.approx(planner.hook_on_pin(start, anchor_strain=0.10)[-1].position)
+    assert math.dist(lowered, planner.hook_on_pin(start)[-1].position) > 1e-3
