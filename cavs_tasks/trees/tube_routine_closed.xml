@@ -17,12 +17,17 @@
     nominal), and hook A (4 N) still holds. A level, not a change: the slide
     to the hook begins at the wrap's tension, and an SC grip there adds
     little to it but is already above 1.6 N.
-  - The lift and the wrap are guarded by a PullReaction: as the pull nears
-    half the SC capacity the tree assumes, the SC target rises toward r_img
-    1.06, below the overload warning. The hook holds at 1.06 from the start
-    (see step 5).
+  - The lift is guarded by a PullReaction: as the pull nears half the SC
+    capacity the tree assumes, the SC target rises toward r_img 1.06, below
+    the overload warning. The wrap and the hook hold at 1.06 from the start.
+  - Before the wrap, Prestretch stretches the held tube by feel to the strain
+    the whole tube needs to hook (10 %), or to where the grip starts to slip,
+    and the wrap keeps the strain it measured: the piece laid on the cylinder
+    keeps it (capstan friction), so the hook's piece needs no more than the
+    uniform tension. HookWithSearch places hook B with that measured strain.
   - HookWithSearch lowers hook B, tugs to check it seated, and on a miss
-    raises it and tries again along the tube (at most 9 tries, each reported).
+    raises it and tries again along the tube and to either side (at most 15
+    tries, each reported).
     A hook that never seats fails the tree with the tube still held: it is
     never released on a miss.
 
@@ -64,14 +69,19 @@
     </Sequence>
   </BehaviorTree>
 
-  <!-- Step 2: slide in LC to the wrapping position, 20 mm from the hook, unless the
-       wrist feels the tube dragged. -->
+  <!-- Step 2: slide in LC to the wrapping position, 20 mm from the hook and 8 mm
+       more (short_of_m), unless the wrist feels the tube dragged. The 8 mm are
+       the tail the wrap spends: after the wrap, the LC slide lets the held piece
+       relax from the wrap's strain to the LC grip's, and that much tube runs
+       through the fingers toward hook B, 0.15 m x (10 % - 4.7 %) = 8 mm on the
+       nominal tube. -->
   <BehaviorTree ID="SlideToWrap">
     <Sequence name="SlideToWrap">
       <SetFrictionMode name="SetMode" mode="LC"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedSlide">
-        <SlideUntil name="Slide" grip_point="wrap" until="pull_above" threshold="1.6"
+        <SlideUntil name="Slide" grip_point="wrap" short_of_m="0.008"
+                    until="pull_above" threshold="1.6"
                     bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"
                     on_felt="fail"/>
         <FrictionModeGuard name="GuardMode"/>
@@ -79,15 +89,24 @@
     </Sequence>
   </BehaviorTree>
 
-  <!-- Step 3: wrap the tube round the cylinder while holding it in SC. -->
+  <!-- Step 3: wrap the tube round the cylinder while holding it in SC, at the
+       hook's squeeze, so the grip's limit is the hook's. First stretch the tube
+       by feel to the strain the whole tube needs (10 %: 9.0 % on the nominal
+       plate, 9.5 % at the band's worst pin B and hook tolerance), or until the
+       grip slips, and wrap at the strain measured. -->
   <BehaviorTree ID="Wrap">
     <Sequence name="Wrap">
-      <SetFrictionMode name="SetMode" mode="SC"/>
+      <SetFrictionMode name="SetMode" mode="SC" r_target="1.06"/>
       <WaitForFrictionMode name="WaitMode"/>
-      <Guarded name="GuardedWrap">
-        <WrapAroundCylinder name="WrapTube"/>
+      <Guarded name="GuardedStretch">
+        <Prestretch name="Stretch" bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"
+                    target_strain="0.10" max_pull="3.0" strain="{anchor_strain}"
+                    axial_stiffness_n="{tube_ea}"/>
         <FrictionModeGuard name="GuardMode"/>
-        <PullReaction name="Squeeze" bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"/>
+      </Guarded>
+      <Guarded name="GuardedWrap">
+        <WrapAroundCylinder name="WrapTube" strain="{anchor_strain}"/>
+        <FrictionModeGuard name="GuardMode"/>
       </Guarded>
     </Sequence>
   </BehaviorTree>
@@ -117,7 +136,8 @@
       <SetFrictionMode name="SetMode" mode="SC" r_target="1.06"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedHook">
-        <HookWithSearch name="HookTube" bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"/>
+        <HookWithSearch name="HookTube" bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"
+                        anchor_strain="{anchor_strain}" axial_stiffness_n="{tube_ea}"/>
         <FrictionModeGuard name="GuardMode"/>
       </Guarded>
     </Sequence>

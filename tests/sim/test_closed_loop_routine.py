@@ -20,8 +20,12 @@ from cavs_tasks.trees.tasks import task_file
 
 #: A draw with the tube laid 0.8 mm and 1.1 deg off: 3.2 mm sideways at the grasp.
 OFF_TUBE_SEED = 41
-#: A draw whose first lowering of hook B misses pin B by 2.4 mm (tolerance 2.1 mm).
-HOOK_MISS_SEED = 3
+#: A draw whose first lowering of hook B misses pin B, found on the second try.
+HOOK_MISS_SEED = 23
+#: A draw with a weak grip and a soft tube (EA 16 N): seating hook B needs 1.44 N
+#: of the 1.59 N the grip holds at the safe squeeze; hooked only if the anchor
+#: is laid at the strain the whole tube needs, not at the plan's.
+WEAK_GRIP_SEED = 0
 
 
 def _run(seed: int, *, task: str | None = None, tree: Path | None = None):  # type: ignore[no-untyped-def]
@@ -108,16 +112,44 @@ def _swap(index: int, tmp_path: Path) -> Path:
     return path
 
 
-@pytest.mark.parametrize("index", [1, 3, 4, 5])
+@pytest.mark.parametrize("index", [1, 2, 3, 4, 5])
 def test_each_steps_mode_still_decides_in_the_nominal_world(index: int, tmp_path: Path) -> None:
-    """Slide, slide, hook, release: each with its mode swapped fails.
+    """Slide, wrap, slide, hook, release: each with its mode swapped fails.
 
-    The grasp is exempt (README). The wrap is not here: in the nominal world
-    an LC wrap lays the anchor piece slack and the hook's search still finds
-    the pin; over the band's draws it is measured by
-    ``benchmarks/bench_mode_swaps.py`` (README, "Closed-loop campaign").
+    The grasp is exempt (README). An LC wrap fails at its Prestretch: an LC
+    grip slips at once, holding no more than the slide before it did.
     """
     runner, world = sim_runner(tree_file=_swap(index, tmp_path))
     result = runner.run()
     assert result.outcome == "failure", f"step {index + 1} swapped still succeeds"
     assert not world.overloads and not (result.verdict and result.verdict.refused_commands)
+    if index == 2:
+        assert any("Wrap/Stretch: the pull rose" in r for r in result.reasons), result.reasons
+
+
+def test_a_wrap_laid_at_the_measured_strain_hooks_a_weak_grip_the_plans_strain_cannot(
+    tmp_path: Path,
+) -> None:
+    result, _, messages = _run(WEAK_GRIP_SEED, task="tube-routine-closed")
+    assert result.outcome == "success", result.reasons
+    assert re.match(
+        r"the (strain reached|grip slipped): strain \d+\.\d\d %", messages["Wrap/Stretch"]
+    )
+    # The same tree wrapping at the plan's strain (no Prestretch, no measured strains).
+    xml = task_file("tube-routine-closed").read_text()
+    stretch = xml[
+        xml.index('      <Guarded name="GuardedStretch">') : xml.index(
+            '      <Guarded name="GuardedWrap">'
+        )
+    ]
+    planned = (
+        xml.replace(stretch, "")
+        .replace(' strain="{anchor_strain}"', "")
+        .replace(' anchor_strain="{anchor_strain}" axial_stiffness_n="{tube_ea}"', "")
+    )
+    assert "<Prestretch" not in planned and "{anchor_strain}" not in planned
+    tree = tmp_path / "planned_wrap.xml"
+    tree.write_text(planned)
+    open_wrap, _, _ = _run(WEAK_GRIP_SEED, tree=tree)
+    assert open_wrap.outcome == "failure"
+    assert any(r.startswith("tree failed: Hook/") for r in open_wrap.reasons), open_wrap.reasons
