@@ -61,6 +61,7 @@ from cavs_tasks.errors import DriverError
 __all__ = [
     "FIRST_STEPS",
     "MIN_RISE_N",
+    "ONSET_FRACTION",
     "PRESTRETCH_WINDOW",
     "STALL_FRACTION",
     "TARGET_STEPS",
@@ -82,6 +83,11 @@ grip is slipping. A slipping grip holds the pull at its capacity (a rise of
 tube's 0.19 N is 4 sd above a plateau's noise, so a holding grip is taken
 for a slip about once in 10^5 checks; a slip missed once is caught at the
 next step, and costs only the 2 mm of tube that ran through the fingers."""
+
+ONSET_FRACTION = 0.5
+"""A step whose rise is below this fraction of the predicted may be a slip's
+onset: the strain it reads is not trusted until the next step has been read.
+Half way between a plateau (0) and a holding grip (1)."""
 
 TARGET_STEPS = 4
 """Steps before the target strain may end the stretch: over 8 mm the slope of
@@ -284,14 +290,17 @@ class Prestretch(CavsBehaviour):
             rise = pull - pts[-3][1]
             if rise < STALL_FRACTION * k * (x - pts[-3][0]):
                 return self._done("the grip slipped", k)
-        if len(pts) > TARGET_STEPS:
-            k = pull_slope(pts)
-            if self._strain(k) >= v["target_strain"]:
-                return self._done("the strain reached", k)
+        # The newest reading may be the first on a slip's plateau: k comes from the
+        # readings before it, and a last step that rose under ONSET_FRACTION of
+        # what k predicts is not taken for the target (the next step tells).
+        k = pull_slope(pts[:-1]) if len(pts) > 2 else pull_slope(pts)
+        onset = len(pts) > 2 and pull - pts[-2][1] < ONSET_FRACTION * k * (x - pts[-2][0])
+        if len(pts) > TARGET_STEPS and not onset and self._strain(k) >= v["target_strain"]:
+            return self._done("the strain reached", k)
         if pull >= v["max_pull"]:
-            return self._done("the largest pull reached", pull_slope(pts))
+            return self._done("the largest pull reached", k)
         if self._commanded + v["step"] > v["max_travel"] + 1e-9:
-            return self._done("the largest travel reached", pull_slope(pts))
+            return self._done("the largest travel reached", k)
         self._step()
         return Status.RUNNING
 
