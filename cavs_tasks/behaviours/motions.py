@@ -83,8 +83,15 @@ class MotionPlanner(Protocol):
 class TubePlanner(MotionPlanner, Protocol):
     """What the tube motions need besides: sliding, wrapping, hooking and releasing (Sec. V-C)."""
 
-    def slide_along_tube(self, start: Pose, grip_point: str, short_of: float = 0.0) -> list[Pose]:
-        """Slide the fingertips along the tube to ``grip_point`` (or ``short_of`` m before it)."""
+    def slide_along_tube(
+        self,
+        start: Pose,
+        grip_point: str,
+        short_of: float = 0.0,
+        anchor_strain: float | None = None,
+        held_strain: float | None = None,
+    ) -> list[Pose]:
+        """Slide the fingertips along the tube to ``grip_point`` (with the strains measured)."""
         ...
 
     def wrap_around_cylinder(self, start: Pose, strain: float | None = None) -> list[Pose]:
@@ -313,10 +320,15 @@ class SlideAlongTube(Motion):
         """
         if not isinstance(planner, TubePlanner):
             raise ConfigError(f"{self.name}.planner", "a TubePlanner", type(planner).__name__)
+        extra: dict[str, float] = dict(self.measured_strains())
         short = values.get("short_of_m") or 0.0
-        if not short:
-            return planner.slide_along_tube(start, values["grip_point"])
-        return planner.slide_along_tube(start, values["grip_point"], short_of=short)
+        if short:
+            extra["short_of"] = short
+        return planner.slide_along_tube(start, values["grip_point"], **extra)
+
+    def measured_strains(self) -> Mapping[str, float]:
+        """The strains measured for the plan (none here; :class:`SlideUntil` measures them)."""
+        return {}
 
     def grip_point(self, values: Mapping[str, Any]) -> str | None:
         """The grip point slid to."""

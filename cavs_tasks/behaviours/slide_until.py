@@ -144,6 +144,12 @@ class SlideUntil(SlideAlongTube):
         behaviour_class_name: XML tag (set by the parser).
         short_of_m: Head for this much tube (m, unstretched) before the
             grip point (:class:`~cavs_tasks.behaviours.motions.SlideAlongTube`).
+        anchor_strain: The anchor piece's strain as measured (``Prestretch``):
+            the grip point is placed on the tube with it.
+        axial_stiffness_n: The tube's EA as measured (``Prestretch``). With it
+            and the bias, the pull read before the slide (an LC grip sliding
+            holds the piece at its capacity) over EA is the held piece's
+            strain, and the grip point is placed with that, not the plan's.
 
     Setup kwargs: ``robot`` (with ``wrench`` for a pull condition),
     ``friction``, ``planner``.
@@ -183,6 +189,18 @@ class SlideUntil(SlideAlongTube):
             PortInformation(float, required=False, description="the wrist's y bias, N"),
             number_check(-50.0, 50.0, unit="N"),
         ),
+        anchor_strain=(
+            PortInformation(
+                float, required=False, description="the anchor piece's measured strain, fraction"
+            ),
+            number_check(0.0, 0.5, unit="(fraction)"),
+        ),
+        axial_stiffness_n=(
+            PortInformation(
+                float, required=False, description="the tube's EA as measured (Prestretch), N"
+            ),
+            number_check(0.0, 1000.0, lo_open=True, unit="N"),
+        ),
     )
     OUTPUT_PORTS = ports(
         travel_m=PortInformation(float, description="how far the slide went, m"),
@@ -200,9 +218,13 @@ class SlideUntil(SlideAlongTube):
         name: str = "",
         behaviour_class_name: str | None = None,
         short_of_m: float | None = None,
+        anchor_strain: float | None = None,
+        axial_stiffness_n: float | None = None,
     ) -> None:
         super().__init__(grip_point, name, behaviour_class_name, short_of_m=short_of_m)
         given = {
+            "anchor_strain": anchor_strain,
+            "axial_stiffness_n": axial_stiffness_n,
             "until": until,
             "threshold": threshold,
             "max_travel_m": max_travel_m,
@@ -221,6 +243,7 @@ class SlideUntil(SlideAlongTube):
         self._pull = PullFilter()
         self._taring = False
         self._arrived_at: int | None = None
+        self._strains: dict[str, float] = {}
 
     def bind(self, kwargs: Mapping[str, Any]) -> None:
         """Take ``robot``, ``planner`` and ``friction``."""
@@ -256,7 +279,19 @@ class SlideUntil(SlideAlongTube):
         self._start_pull = self._pull.mean()
         self._start_r = tuple(self._friction.state(f).r_img for f in FINGERS)
         self._start_xyz = self._robot.arm.pose().position
+        v = self._values
+        self._strains = {}
+        if v["anchor_strain"] is not None:
+            self._strains["anchor_strain"] = v["anchor_strain"]
+        ea, bx, by = v["axial_stiffness_n"], v["bias_x"], v["bias_y"]
+        if ea is not None and bx is not None and by is not None and self._pull.full:
+            pull = math.hypot(self._start_pull[0] - bx, self._start_pull[1] - by)
+            self._strains["held_strain"] = pull / ea
         super().begin()
+
+    def measured_strains(self) -> Mapping[str, float]:
+        """The anchor's strain given and the held piece's read before the slide, if any."""
+        return self._strains
 
     def _travel(self) -> float:
         assert self._robot is not None

@@ -111,12 +111,14 @@ class Planner:
         start = self._pin_b - t_end * u
         return start, u, rt.length - t_end
 
-    def route_point(self, s: float, route: str, strain: float) -> tuple[Vec, Vec]:
+    def route_point(
+        self, s: float, route: str, strain: float, anchor_strain: float | None = None
+    ) -> tuple[Vec, Vec]:
         """Where material point ``s`` (m from hook A) lies.
 
         On the straight route the tube from pin A to ``s`` is stretched by
         ``strain``. On the wrapped route the anchor piece is at the wrap strain
-        and the rest, up to ``s``, at ``strain``.
+        (or ``anchor_strain``, as measured) and the rest, up to ``s``, at ``strain``.
 
         Returns:
             (xy in the plate frame, unit direction of the tube there).
@@ -124,7 +126,7 @@ class Planner:
         if route == "straight":
             return self._pin_a + s * (1.0 + strain) * self._u0, self._u0
         start, u, _ = self._departure()
-        beyond = s - self.anchor_material
+        beyond = s - self.anchor_material_at(anchor_strain)
         if beyond <= 0.0:
             raise ConfigError(
                 "grip_point.s", f"a point past the wrap (> {self.anchor_material:.3f} m)", s
@@ -205,16 +207,28 @@ class Planner:
         """A straight move to a named or explicit pose."""
         return self._checked("move_to", [self.resolve_pose(target)])
 
-    def slide_along_tube(self, start: Pose, grip_point: str, short_of: float = 0.0) -> list[Pose]:
+    def slide_along_tube(
+        self,
+        start: Pose,
+        grip_point: str,
+        short_of: float = 0.0,
+        anchor_strain: float | None = None,
+        held_strain: float | None = None,
+    ) -> list[Pose]:
         """Slide the fingertips along the tube until ``grip_point`` is between them.
 
         Args:
             start: The tool's pose.
             grip_point: A grip point of the scene.
             short_of: Stop this much tube (m, unstretched) before the grip point.
+            anchor_strain: The anchor piece's strain, as measured (the scene's
+                wrap strain if None).
+            held_strain: The held piece's strain while sliding, as measured
+                (the scene's slide strain if None).
         """
         gp = self.scene.grip_point(grip_point)
-        xy, u = self.route_point(gp.s - short_of, gp.route, self.scene.strains.slide)
+        strain = self.scene.strains.slide if held_strain is None else held_strain
+        xy, u = self.route_point(gp.s - short_of, gp.route, strain, anchor_strain)
         return self._checked("slide_along_tube", [self._base(xy, start.position[2], u)])
 
     def wrap_around_cylinder(self, start: Pose, strain: float | None = None) -> list[Pose]:

@@ -69,10 +69,17 @@ class FakePlanner:
         self.calls.append(("retreat", target))
         return self._checked([self.resolve_pose(target)])
 
-    def slide_along_tube(self, start: Pose, grip_point: str, short_of: float = 0.0) -> list[Pose]:
+    def slide_along_tube(
+        self,
+        start: Pose,
+        grip_point: str,
+        short_of: float = 0.0,
+        anchor_strain: float | None = None,
+        held_strain: float | None = None,
+    ) -> list[Pose]:
         """One waypoint: the pose named ``slide_along_tube:<grip_point>``, or ``start``.
 
-        A ``short_of`` other than 0 is recorded with the call.
+        A ``short_of`` other than 0 is recorded with the call; the strains are not.
         """
         self.calls.append(
             ("slide_along_tube", grip_point)

@@ -112,7 +112,10 @@
   </BehaviorTree>
 
   <!-- Step 4: slide in LC to around the hook, the tube kept on the cylinder, unless
-       the wrist feels the tube dragged. -->
+       the wrist feels the tube dragged. The hook point is placed on the tube with
+       the anchor's measured strain and the held piece's, read before the slide
+       (the pull over the measured EA), so the tail left for the hook is the
+       plan's 8 mm whatever the tube. -->
   <BehaviorTree ID="SlideToHook">
     <Sequence name="SlideToHook">
       <SetFrictionMode name="SetMode" mode="LC"/>
@@ -120,6 +123,7 @@
       <Guarded name="GuardedSlide">
         <SlideUntil name="Slide" grip_point="hook" until="pull_above" threshold="1.6"
                     bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"
+                    anchor_strain="{anchor_strain}" axial_stiffness_n="{tube_ea}"
                     on_felt="fail"/>
         <FrictionModeGuard name="GuardMode"/>
       </Guarded>

@@ -277,3 +277,37 @@ def test_pull_above_without_the_wrists_bias_is_refused_with_the_field(planner: P
     assert _tick(leaf, robot) is F
     assert "bias_x" in leaf.feedback_message and "TareWrist" in leaf.feedback_message
     assert robot.arm.calls == []  # nothing moved
+
+
+def test_the_measured_strains_place_the_grip_point_on_the_tube(planner: Planner) -> None:
+    # Before the slide the wrist reads 0.5 N (less its bias): over EA 20 N the held
+    # piece is at 2.5 %, not the plan's 4.7 %; the anchor was laid at 10 %.
+    start = planner.nominal_start("slide_along_tube", "hook")
+    robot = make_robot(
+        start=start,
+        motion=MotionOutcome.never(),
+        wrench=FakeWrench((0.3, 0.5, 0.0)),
+        arm_moves=True,
+    )
+    leaf = SlideUntil(
+        "hook",
+        until="pull_above",
+        threshold=1.6,
+        on_felt="fail",
+        bias_x=0.3,
+        bias_y=0.0,
+        anchor_strain=0.10,
+        axial_stiffness_n=20.0,
+    )
+    setup(leaf, **robot.setup_kwargs(planner))
+    robot.clock.advance(DT)
+    _tare(leaf, robot)
+    (call,) = robot.arm.calls
+    measured = planner.slide_along_tube(start, "hook", anchor_strain=0.10, held_strain=0.025)
+    assert call.waypoints[-1].position == pytest.approx(measured[-1].position, abs=1e-12)
+    planned = planner.slide_along_tube(start, "hook")[-1].position
+    assert abs(call.waypoints[-1].position[0] - planned[0]) > 1e-3
+    # Held at the plan's hook point's material: the grip point on the real tube.
+    pose = call.waypoints[-1]
+    held = planner.held_point(pose, "wrapped", 0.025, 0.10)
+    assert held == pytest.approx(planner.scene.grip_point("hook").s, abs=1e-9)
