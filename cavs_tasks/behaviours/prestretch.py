@@ -60,6 +60,7 @@ from cavs_tasks.errors import DriverError
 
 __all__ = [
     "FIRST_STEPS",
+    "MAX_SLOPE_ERROR",
     "MIN_RISE_N",
     "ONSET_FRACTION",
     "PRESTRETCH_WINDOW",
@@ -68,6 +69,7 @@ __all__ = [
     "Prestretch",
     "SpanPlanner",
     "pull_slope",
+    "slope_error",
 ]
 
 PRESTRETCH_WINDOW = 20
@@ -88,6 +90,13 @@ ONSET_FRACTION = 0.5
 """A step whose rise is below this fraction of the predicted may be a slip's
 onset: the strain it reads is not trusted until the next step has been read.
 Half way between a plateau (0) and a holding grip (1)."""
+
+MAX_SLOPE_ERROR = 0.03
+"""The target strain is taken only once the slope's standard error is below
+this fraction of it: the strain's error (EA = k D - P) is about as large, 0.3
+% of strain at 10 %, which places hook B within 0.5 mm. The softest tube of
+the band gets there after about 8 steps, a stiff one after 5 or 6. A strain
+read from too few readings sent one draw's slide to the hook 30 mm on."""
 
 TARGET_STEPS = 4
 """Steps before the target strain may end the stretch: over 8 mm the slope of
@@ -111,6 +120,21 @@ class SpanPlanner(MotionPlanner, Protocol):
     def straight_span(self, pose: Pose) -> float:
         """Length of the straight tube from pin A to the fingers at ``pose``, m."""
         ...
+
+
+def slope_error(points: list[tuple[float, float]]) -> float:
+    """Standard error of :func:`pull_slope` over ``points`` from its residuals, N/m (inf if < 3)."""
+    n = len(points)
+    if n < 3:
+        return math.inf
+    k = pull_slope(points)
+    mx = sum(p[0] for p in points) / n
+    my = sum(p[1] for p in points) / n
+    sxx = sum((p[0] - mx) ** 2 for p in points)
+    if sxx <= 0.0:
+        return math.inf
+    residuals = sum((p[1] - my - k * (p[0] - mx)) ** 2 for p in points)
+    return math.sqrt(residuals / (n - 2) / sxx)
 
 
 def pull_slope(points: list[tuple[float, float]]) -> float:
@@ -295,7 +319,8 @@ class Prestretch(CavsBehaviour):
         # what k predicts is not taken for the target (the next step tells).
         k = pull_slope(pts[:-1]) if len(pts) > 2 else pull_slope(pts)
         onset = len(pts) > 2 and pull - pts[-2][1] < ONSET_FRACTION * k * (x - pts[-2][0])
-        if len(pts) > TARGET_STEPS and not onset and self._strain(k) >= v["target_strain"]:
+        settled = len(pts) > TARGET_STEPS and slope_error(pts[:-1]) <= MAX_SLOPE_ERROR * k
+        if settled and not onset and self._strain(k) >= v["target_strain"]:
             return self._done("the strain reached", k)
         if pull >= v["max_pull"]:
             return self._done("the largest pull reached", k)

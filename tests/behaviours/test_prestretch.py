@@ -11,7 +11,7 @@ from py_trees.common import Status
 
 from cavs_tasks.behaviours import Prestretch
 from cavs_tasks.behaviours.base import tool_axis_in_plane
-from cavs_tasks.behaviours.prestretch import pull_slope
+from cavs_tasks.behaviours.prestretch import pull_slope, slope_error
 from cavs_tasks.errors import ConfigError
 from cavs_tasks.task.plan import Planner
 from cavs_tasks.testing import FakePlanner, FakeWrench, make_robot
@@ -142,3 +142,14 @@ def test_the_bias_is_required_and_a_planner_without_spans_refused(planner: Plann
 def test_pull_slope_is_the_least_squares_slope() -> None:
     assert pull_slope([(0.0, 1.0), (0.002, 1.2), (0.004, 1.4)]) == pytest.approx(100.0)
     assert pull_slope([(0.0, 1.0), (0.0, 2.0)]) == 0.0
+
+
+def test_slope_error_is_the_least_squares_standard_error() -> None:
+    line = [(0.002 * i, 1.0 + 0.1 * i) for i in range(5)]
+    assert slope_error(line) == pytest.approx(0.0, abs=1e-9)
+    noisy = [(0.0, 1.0), (0.002, 1.12), (0.004, 1.18), (0.006, 1.32)]
+    # Residuals about the fit y = 1.002 + 51 x: -0.002, 0.016, -0.026, 0.012 N;
+    # sqrt(1.08e-3 / 2 / 2e-5) = 5.2 N/m.
+    assert pull_slope(noisy) == pytest.approx(51.0)
+    assert slope_error(noisy) == pytest.approx(5.196, abs=1e-3)
+    assert slope_error(line[:2]) == float("inf")
