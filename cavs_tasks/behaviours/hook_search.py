@@ -21,8 +21,14 @@ step so the tail is left slack (on a tail shortened by slips, one step can
 stretch it close to the hook's holding force). If the
 tug reaches ``max_tug`` without that fall, the hook missed: the leaf raises
 the hook clear, moves it by the next offset of a search along the tube
-(0, -step, +step, -2 step, ...) and tries again, at most ``tries`` times. Each
-try is reported in the feedback message.
+(0, -step, +step, -2 step, ...), each place straight on and ``across_step``
+to either side (:func:`search_pattern`), and tries again, at most ``tries``
+times. Each try is reported in the feedback message.
+
+With the anchor's strain and the tube's EA as measured before (by
+:class:`~cavs_tasks.behaviours.prestretch.Prestretch`), the leaf first reads
+the held piece's pull standing still, and plans the first lowering from both
+strains rather than the plan's.
 
 Only the robot's streams are read: the wrist wrench and the arm pose. Where
 the pin is comes from the plan, never from the simulator.
@@ -118,7 +124,7 @@ def search_pattern(step: float, across: float, tries: int) -> list[tuple[float, 
 
 
 class HookWithSearch(CavsBehaviour):
-    """Lower hook B on pin B, tug to check it seated, and search along the tube on a miss (SC).
+    """Lower hook B on pin B, tug to check it seated, and search about the plan on a miss (SC).
 
     SUCCESS when a tug shows the hook seated (``tries_used`` and
     ``offset_m`` on the output ports); FAILURE with every try's result when
