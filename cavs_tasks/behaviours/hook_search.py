@@ -451,7 +451,9 @@ class HookWithSearch(CavsBehaviour):
             f"(pull fell {self._fall(self._ref):.2f} N over a {self._tugged * 1000:.1f} mm tug)"
         )
         if self._tugged > 0.0:
-            self._stiffness = max(self._fall(self._ref) / self._tugged, 0.0)
+            self._stiffness = self._piece_stiffness() or max(
+                self._fall(self._ref) / self._tugged, 0.0
+            )
         self._previous = (self._offset(self._try), self._along(self._ref))
         if self._try == 0:
             self._recentre()
@@ -464,6 +466,22 @@ class HookWithSearch(CavsBehaviour):
         self._send([up, *self._at(self._try)], self._planner.speed("hook"))
         self.feedback_message = self._results[-1]
         return Status.RUNNING
+
+    def _piece_stiffness(self) -> float:
+        """The held piece's stiffness from the measured EA over its length, N/m (0 if unknown).
+
+        A tug on a nearly slack piece reads less than its stiffness (the pull
+        can fall no further than to zero), so with EA measured the piece's own
+        EA / length is used: its length is the held point's material less the
+        anchor's, from the same measured strains as the plan.
+        """
+        v = self._values
+        material = getattr(self._planner, "held_material", None)
+        if material is None or v["axial_stiffness_n"] is None or "held_strain" not in self._strains:
+            return 0.0
+        assert self._start is not None
+        length = float(material(self._start, **self._strains))
+        return float(v["axial_stiffness_n"]) / length if length > 0.0 else 0.0
 
     def _recentre(self) -> None:
         """After the first miss, centre the search where the measured stretch puts hook B.

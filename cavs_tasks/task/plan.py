@@ -324,6 +324,16 @@ class Planner:
             ],
         )
 
+    def held_material(
+        self, start: Pose, anchor_strain: float | None = None, held_strain: float | None = None
+    ) -> float:
+        """Unstretched length of the piece between the cylinder and the fingers at ``start``, m.
+
+        The strains are as for :meth:`hook_on_pin`.
+        """
+        s_held = self.held_point(start, "wrapped", held_strain, anchor_strain)
+        return s_held - self.anchor_material_at(anchor_strain)
+
     def hook_stretch(
         self, start: Pose, anchor_strain: float | None = None, held_strain: float | None = None
     ) -> float:

@@ -288,3 +288,45 @@ def test_the_measured_anchor_strain_places_the_first_lowering(planner: Planner) 
     lowered = robot.arm.calls[0].waypoints[-1].position
     assert lowered == pytest.approx(planner.hook_on_pin(start, anchor_strain=0.10)[-1].position)
     assert math.dist(lowered, planner.hook_on_pin(start)[-1].position) > 1e-3
+
+
+def test_with_the_measured_ea_the_held_pieces_stiffness_is_ea_over_its_length(
+    planner: Planner,
+) -> None:
+    # The first tug reads a nearly slack piece (0.02 N a step): with EA measured,
+    # the re-centring uses EA over the held piece's length, not that reading.
+    bias = (0.3, -0.2)
+    robot, wrench = _hook_rig(planner)
+    start = planner.nominal_start("hook_on_pin")
+    ux, uy = tool_axis_in_plane(planner.hook_on_pin(start)[-1].orientation, "x")
+
+    def pull(newtons: float) -> None:  # toward the cylinder, plus the wrist's bias
+        wrench.set((bias[0] - newtons * ux, bias[1] - newtons * uy, 0.0))
+
+    pull(2.0)
+    leaf = HookWithSearch(
+        bias_x=bias[0],
+        bias_y=bias[1],
+        anchor_strain=0.10,
+        axial_stiffness_n=20.0,
+        tries=2,
+        across_step=0.0,
+    )
+    leaf.setup(**robot.setup_kwargs(planner))
+    seen, status = "", Status.RUNNING
+    for _ in range(4000):
+        status = _tick(leaf, robot)
+        message = leaf.feedback_message
+        if message != seen and message.startswith("try 1: tugging"):
+            tugged = float(message.split(", ")[1].split(" ")[0]) / 1000
+            pull(2.0 - 80.0 * tugged)
+        seen = message
+        if status is not Status.RUNNING:
+            break
+    message = leaf.feedback_message
+    assert status is Status.FAILURE and "try 1 at +0.0 mm: missed" in message
+    strains = {"anchor_strain": 0.10, "held_strain": 2.0 / 20.0}
+    k = 20.0 / planner.held_material(start, **strains)
+    measured = float(re.search(r"stretch (\d+\.\d) mm measured", message).group(1))  # type: ignore[union-attr]
+    assert measured == pytest.approx(2.0 / k * 1000, abs=0.1)
+    assert abs(measured - 2.0 / 80.0 * 1000) > 5  # not the tug's 80 N/m
