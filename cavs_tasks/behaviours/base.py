@@ -61,6 +61,7 @@ __all__ = [
     "finger_set_check",
     "friction_mode_check",
     "inputs",
+    "measured_strain_ports",
     "number_check",
     "ports",
     "pose_target_check",
@@ -89,6 +90,29 @@ def inputs(
     ``providedPorts()``.
     """
     return dict(declarations)
+
+
+def measured_strain_ports() -> dict[str, tuple[PortInformation, PortCheck]]:
+    """The optional ports of what :class:`~cavs_tasks.behaviours.prestretch.Prestretch` measured.
+
+    ``anchor_strain`` (the strain the anchor piece was laid at, fraction) and
+    ``axial_stiffness_n`` (the tube's EA, N), for a leaf that places the plan
+    on the real tube with them.
+    """
+    return inputs(
+        anchor_strain=(
+            PortInformation(
+                float, required=False, description="the anchor piece's measured strain, fraction"
+            ),
+            number_check(0.0, 0.5, unit="(fraction)"),
+        ),
+        axial_stiffness_n=(
+            PortInformation(
+                float, required=False, description="the tube's EA as measured (Prestretch), N"
+            ),
+            number_check(0.0, 1000.0, lo_open=True, unit="N"),
+        ),
+    )
 
 
 @dataclass(frozen=True)

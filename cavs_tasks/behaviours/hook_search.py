@@ -47,6 +47,7 @@ from cavs_tasks.behaviours.base import (
     CavsBehaviour,
     count_check,
     inputs,
+    measured_strain_ports,
     number_check,
     ports,
     require,
@@ -167,18 +168,7 @@ class HookWithSearch(CavsBehaviour):
             PortInformation(float, required=False, description="the wrist's y bias, N (TareWrist)"),
             number_check(-50, 50, unit="N"),
         ),
-        anchor_strain=(
-            PortInformation(
-                float, required=False, description="the anchor piece's measured strain, fraction"
-            ),
-            number_check(0.0, 0.5, unit="(fraction)"),
-        ),
-        axial_stiffness_n=(
-            PortInformation(
-                float, required=False, description="the tube's EA as measured (Prestretch), N"
-            ),
-            number_check(0.0, 1000.0, lo_open=True, unit="N"),
-        ),
+        **measured_strain_ports(),
         # 15 tries: 5 places along the tube 2 mm apart (+-4 mm about the re-centred
         # plan), each straight on and 1.2 mm to either side.
         tries=(

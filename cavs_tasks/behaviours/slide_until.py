@@ -42,7 +42,14 @@ from typing import Any
 from py_trees.common import Status
 from py_trees.ports import PortInformation
 
-from cavs_tasks.behaviours.base import PortCheck, inputs, number_check, ports, require
+from cavs_tasks.behaviours.base import (
+    PortCheck,
+    inputs,
+    measured_strain_ports,
+    number_check,
+    ports,
+    require,
+)
 from cavs_tasks.behaviours.motions import SlideAlongTube
 from cavs_tasks.drivers.base import FINGERS, FrictionLoop, MotionState, WristWrench
 from cavs_tasks.errors import ConfigError, DriverError
@@ -189,18 +196,7 @@ class SlideUntil(SlideAlongTube):
             PortInformation(float, required=False, description="the wrist's y bias, N"),
             number_check(-50.0, 50.0, unit="N"),
         ),
-        anchor_strain=(
-            PortInformation(
-                float, required=False, description="the anchor piece's measured strain, fraction"
-            ),
-            number_check(0.0, 0.5, unit="(fraction)"),
-        ),
-        axial_stiffness_n=(
-            PortInformation(
-                float, required=False, description="the tube's EA as measured (Prestretch), N"
-            ),
-            number_check(0.0, 1000.0, lo_open=True, unit="N"),
-        ),
+        **measured_strain_ports(),
     )
     OUTPUT_PORTS = ports(
         travel_m=PortInformation(float, description="how far the slide went, m"),
