@@ -44,6 +44,7 @@ __all__ = [
     "SlideAlongTube",
     "TubePlanner",
     "WrapAroundCylinder",
+    "send_to_pose",
 ]
 
 
@@ -107,6 +108,20 @@ class TubePlanner(MotionPlanner, Protocol):
     def release(self, start: Pose) -> list[Pose]:
         """Slide the fingertips up off the tube."""
         ...
+
+
+def send_to_pose(robot: Robot, planner: MotionPlanner, target: Pose, kind: str = "slide") -> None:
+    """Send the arm straight to ``target`` at the ``kind`` speed, planned by ``planner.move_to``.
+
+    For a leaf that moves the arm by measured amounts (a stretch, a step): the
+    pose goes to the planner as explicit coordinates, so its workspace checks
+    apply as to any named target.
+
+    Raises:
+        SafetyLimitError: If the planner refuses the pose (nothing moves).
+    """
+    text = ",".join(f"{v:.9f}" for v in (*target.position, *target.orientation))
+    robot.arm.move_along(planner.move_to(robot.arm.pose(), text), planner.speed(kind))
 
 
 class Motion(CavsBehaviour):
@@ -321,9 +336,8 @@ class SlideAlongTube(Motion):
         if not isinstance(planner, TubePlanner):
             raise ConfigError(f"{self.name}.planner", "a TubePlanner", type(planner).__name__)
         extra: dict[str, float] = dict(self.measured_strains())
-        short = values.get("short_of_m") or 0.0
-        if short:
-            extra["short_of"] = short
+        if values["short_of_m"]:
+            extra["short_of"] = values["short_of_m"]
         return planner.slide_along_tube(start, values["grip_point"], **extra)
 
     def measured_strains(self) -> Mapping[str, float]:

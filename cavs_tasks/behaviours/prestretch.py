@@ -53,7 +53,7 @@ from cavs_tasks.behaviours.base import (
     tool_axis_in_plane,
     wrist_of,
 )
-from cavs_tasks.behaviours.motions import MotionPlanner
+from cavs_tasks.behaviours.motions import MotionPlanner, send_to_pose
 from cavs_tasks.behaviours.slide_until import PullFilter
 from cavs_tasks.drivers.base import MotionState, Pose, Robot, WristWrench
 from cavs_tasks.errors import DriverError
@@ -329,12 +329,15 @@ class Prestretch(CavsBehaviour):
         self._step()
         return Status.RUNNING
 
+    def _ea(self, k: float) -> float:
+        """EA = k D - P from slope ``k``, the span D where the tool stands and the last pull, N."""
+        assert self._planner is not None and self._robot is not None
+        return k * self._planner.straight_span(self._robot.arm.pose()) - self._points[-1][1]
+
     def _strain(self, k: float) -> float:
         """The held piece's strain from slope ``k`` and the last reading (NaN if EA <= 0)."""
-        assert self._planner is not None and self._robot is not None
-        pull = self._points[-1][1]
-        ea = k * self._planner.straight_span(self._robot.arm.pose()) - pull
-        return pull / ea if ea > 0.0 else math.nan
+        ea = self._ea(k)
+        return self._points[-1][1] / ea if ea > 0.0 else math.nan
 
     def _step(self) -> None:
         assert self._robot is not None and self._planner is not None and self._start is not None
@@ -342,16 +345,13 @@ class Prestretch(CavsBehaviour):
         x, y, z = self._start.position
         d = self._commanded
         goal = Pose((x + d * self._u[0], y + d * self._u[1], z), self._start.orientation)
-        text = ",".join(f"{c:.9f}" for c in (*goal.position, *goal.orientation))
-        waypoints = self._planner.move_to(self._robot.arm.pose(), text)
-        self._robot.arm.move_along(waypoints, self._planner.speed("slide"))
+        send_to_pose(self._robot, self._planner, goal)
         self._moving = True
         self.feedback_message = f"stretching: {d * 1000:.0f} mm, pull {self._points[-1][1]:.2f} N"
 
     def _done(self, why: str, k: float) -> Status:
-        assert self._planner is not None and self._robot is not None
         x, pull = self._points[-1]
-        ea = k * self._planner.straight_span(self._robot.arm.pose()) - pull
+        ea = self._ea(k)
         if not (k > 0.0 and ea > 0.0):
             return self.fail(
                 f"{why} at {pull:.2f} N, but the pull fell with the stretch "

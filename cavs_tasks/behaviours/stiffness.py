@@ -34,7 +34,7 @@ from cavs_tasks.behaviours.base import (
     tool_axis_in_plane,
     wrist_of,
 )
-from cavs_tasks.behaviours.motions import MotionPlanner
+from cavs_tasks.behaviours.motions import MotionPlanner, send_to_pose
 from cavs_tasks.behaviours.slide_until import PullFilter
 from cavs_tasks.drivers.base import MotionState, Pose, Robot, WristWrench
 from cavs_tasks.errors import ConfigError
@@ -152,9 +152,7 @@ class EstimateAxialStiffness(CavsBehaviour):
 
     def _move(self, target: Pose) -> None:
         assert self._robot is not None and self._planner is not None
-        text = ",".join(f"{v:.9f}" for v in (*target.position, *target.orientation))
-        waypoints = self._planner.move_to(self._robot.arm.pose(), text)
-        self._robot.arm.move_along(waypoints, self._planner.speed("slide"))
+        send_to_pose(self._robot, self._planner, target)
         self._moving = True
 
     def _arrived(self) -> bool:

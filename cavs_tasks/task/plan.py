@@ -350,7 +350,7 @@ class Planner:
         depart, u, _ = self._departure()
         s_held = self.held_point(start, "wrapped", held_strain, anchor_strain)
         over = self._pin_b - (self.scene.tube.length - s_held) * u
-        return float((over - depart) @ u) - (s_held - self.anchor_material_at(anchor_strain))
+        return float((over - depart) @ u) - self.held_material(start, anchor_strain, held_strain)
 
     def release(self, start: Pose) -> list[Pose]:
         """Slide the fingertips up off the tube along the finger axis."""
