@@ -243,17 +243,25 @@ def test_a_tube_slipping_through_the_grip_stops_the_search_with_the_tube_held(
     assert robot.friction.holds == 0  # held, not let go
 
 
-def test_the_first_miss_recentres_the_search_on_the_measured_stretch(planner: Planner) -> None:
-    bias = (0.3, -0.2)
+BIAS = (0.3, -0.2)  # the wrist's bias, N
+
+
+def _tug_once(
+    planner: Planner, leaf: HookWithSearch, k_tug: float, try_2_pull: float | None = None
+) -> tuple[Status, str]:
+    """Run ``leaf`` from the hook's nominal start with the wrist reading 2.0 N toward the cylinder.
+
+    During try 1's tug the pull falls by ``k_tug`` N/m of tug (a miss); try 2
+    then reads ``try_2_pull`` N if given. Returns the final status and message.
+    """
     robot, wrench = _hook_rig(planner)
     start = planner.nominal_start("hook_on_pin")
     ux, uy = tool_axis_in_plane(planner.hook_on_pin(start)[-1].orientation, "x")
 
     def pull(newtons: float) -> None:  # toward the cylinder, plus the wrist's bias
-        wrench.set((bias[0] - newtons * ux, bias[1] - newtons * uy, 0.0))
+        wrench.set((BIAS[0] - newtons * ux, BIAS[1] - newtons * uy, 0.0))
 
     pull(2.0)
-    leaf = HookWithSearch(bias_x=bias[0], bias_y=bias[1], tries=2)
     leaf.setup(**robot.setup_kwargs(planner))
     seen, status = "", Status.RUNNING
     for _ in range(4000):
@@ -261,15 +269,22 @@ def test_the_first_miss_recentres_the_search_on_the_measured_stretch(planner: Pl
         message = leaf.feedback_message
         if message != seen and message.startswith("try 1: tugging"):
             tugged = float(message.split(", ")[1].split(" ")[0]) / 1000
-            pull(2.0 - 133.0 * tugged)
-        elif message != seen and message.startswith("try 1 at +0.0 mm: missed"):
-            pull(2.0 + 133.0 * 0.0019)  # try 2, 1.9 mm further on, without a slip
+            pull(2.0 - k_tug * tugged)
+        elif try_2_pull is not None and message != seen and message.startswith("try 1 at +0.0"):
+            pull(try_2_pull)
         seen = message
         if status is not Status.RUNNING:
             break
+    return status, leaf.feedback_message
+
+
+def test_the_first_miss_recentres_the_search_on_the_measured_stretch(planner: Planner) -> None:
+    start = planner.nominal_start("hook_on_pin")
+    leaf = HookWithSearch(bias_x=BIAS[0], bias_y=BIAS[1], tries=2)
+    # Try 2, 1.9 mm further on, without a slip, reads 133 N/m x 1.9 mm more.
+    _, message = _tug_once(planner, leaf, k_tug=133.0, try_2_pull=2.0 + 133.0 * 0.0019)
     # About 2.0 N over the 133 N/m the tug measured: 15 mm stretched, against
     # the plan's 16.9 mm: hook B lies about 1.9 mm short of where the plan put it.
-    message = leaf.feedback_message
     assert "hook B did not seat" in message
     measured = float(re.search(r"stretch (\d+\.\d) mm measured", message).group(1))  # type: ignore[union-attr]
     assert measured == pytest.approx(15.0, abs=0.3)
@@ -295,35 +310,16 @@ def test_with_the_measured_ea_the_held_pieces_stiffness_is_ea_over_its_length(
 ) -> None:
     # The first tug reads a nearly slack piece (0.02 N a step): with EA measured,
     # the re-centring uses EA over the held piece's length, not that reading.
-    bias = (0.3, -0.2)
-    robot, wrench = _hook_rig(planner)
     start = planner.nominal_start("hook_on_pin")
-    ux, uy = tool_axis_in_plane(planner.hook_on_pin(start)[-1].orientation, "x")
-
-    def pull(newtons: float) -> None:  # toward the cylinder, plus the wrist's bias
-        wrench.set((bias[0] - newtons * ux, bias[1] - newtons * uy, 0.0))
-
-    pull(2.0)
     leaf = HookWithSearch(
-        bias_x=bias[0],
-        bias_y=bias[1],
+        bias_x=BIAS[0],
+        bias_y=BIAS[1],
         anchor_strain=0.10,
         axial_stiffness_n=20.0,
         tries=2,
         across_step=0.0,
     )
-    leaf.setup(**robot.setup_kwargs(planner))
-    seen, status = "", Status.RUNNING
-    for _ in range(4000):
-        status = _tick(leaf, robot)
-        message = leaf.feedback_message
-        if message != seen and message.startswith("try 1: tugging"):
-            tugged = float(message.split(", ")[1].split(" ")[0]) / 1000
-            pull(2.0 - 80.0 * tugged)
-        seen = message
-        if status is not Status.RUNNING:
-            break
-    message = leaf.feedback_message
+    status, message = _tug_once(planner, leaf, k_tug=80.0)
     assert status is Status.FAILURE and "try 1 at +0.0 mm: missed" in message
     strains = {"anchor_strain": 0.10, "held_strain": 2.0 / 20.0}
     k = 20.0 / planner.held_material(start, **strains)

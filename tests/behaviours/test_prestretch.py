@@ -38,15 +38,27 @@ class String:
         self.s = planner.straight_span(robot.arm.pose()) / (1.0 + strain)
         self.u = tool_axis_in_plane(robot.arm.pose().orientation, "x")
 
+    def error(self) -> float:
+        """A reading's error, N: none here (see :class:`Jittery`)."""
+        return 0.0
+
     def pull(self) -> float:
         d = self.planner.straight_span(self.robot.arm.pose())
         return min(self.ea * (d - self.s) / self.s, self.capacity)
 
     def read(self) -> None:
         """The wrist reads the pull toward pin A (against the tool's x axis), plus the bias."""
-        p = self.pull()
+        p = self.pull() + self.error()
         assert self.robot.wrench is not None
         self.robot.wrench.set((BIAS[0] - p * self.u[0], BIAS[1] - p * self.u[1], 0.0))
+
+
+class Jittery(String):
+    """A string whose readings are 0.04 N high and low on alternate 2 mm steps."""
+
+    def error(self) -> float:
+        step = round((self.planner.straight_span(self.robot.arm.pose()) - self.s) / 0.002)
+        return 0.04 if step % 2 == 0 else -0.04
 
 
 def _rig(planner: Planner) -> FakeRobot:
@@ -153,3 +165,18 @@ def test_slope_error_is_the_least_squares_standard_error() -> None:
     assert pull_slope(noisy) == pytest.approx(51.0)
     assert slope_error(noisy) == pytest.approx(5.196, abs=1e-3)
     assert slope_error(line[:2]) == float("inf")
+
+
+def test_a_strain_from_too_few_noisy_readings_is_not_taken_for_the_target(
+    planner: Planner,
+) -> None:
+    # Already at 9 %, the target is passed after two steps; with readings 0.04 N
+    # off, the slope of five readings is too uncertain (over 3 %), so the leaf
+    # stretches on until its largest pull, where the slope is known.
+    robot = _rig(planner)
+    world = Jittery(planner, robot, ea=20.0, strain=0.09)
+    leaf = Prestretch(bias_x=BIAS[0], bias_y=BIAS[1], target_strain=0.10)
+    leaf.setup(**robot.setup_kwargs(planner))
+    assert _run(leaf, robot, world) is Status.SUCCESS, leaf.feedback_message
+    assert leaf.feedback_message.startswith("the largest pull reached")
+    assert leaf.outputs["axial_stiffness_n"] == pytest.approx(20.0, rel=0.05)
