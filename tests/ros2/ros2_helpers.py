@@ -44,6 +44,54 @@ def isolate_domain(monkeypatch: pytest.MonkeyPatch) -> int:
     return domain
 
 
+class WithheldTime:
+    """Time the machine withheld from this process since :meth:`start`, s.
+
+    A latency measured on the wall clock includes time in which the process
+    could not run at all: a thread waiting on the run queue for a core (the
+    kernel's ``schedstat``), or the virtual machine's cores taken by the host
+    (``steal`` in ``/proc/stat``, here nonzero). Neither is the code's doing.
+    :meth:`seconds` is the larger of the longest run-queue wait of any of the
+    process's threads (the run's thread may wait on another that holds the
+    GIL) and the host's steal per core. A thread blocked in a call (a lock, a
+    socket) is asleep, not waiting to run, and is not counted.
+    """
+
+    def __init__(self) -> None:
+        self._waits: dict[str, int] = {}
+        self._steal = 0
+
+    @staticmethod
+    def _run_queue_waits() -> dict[str, int]:
+        waits = {}
+        for task in Path("/proc/self/task").iterdir():
+            try:
+                fields = (task / "schedstat").read_text(encoding="ascii").split()
+            except OSError:
+                continue  # the thread ended
+            waits[task.name] = int(fields[1])
+        return waits
+
+    @staticmethod
+    def _steal_ticks() -> int:
+        line = Path("/proc/stat").read_text(encoding="ascii").splitlines()[0]
+        return int(line.split()[8])
+
+    def start(self) -> None:
+        """Take the readings that :meth:`seconds` counts from."""
+        self._waits, self._steal = self._run_queue_waits(), self._steal_ticks()
+
+    def seconds(self) -> float:
+        """The time withheld since :meth:`start`, s."""
+        now = self._run_queue_waits()
+        queued = max(
+            ((ns - self._waits.get(tid, 0)) * 1e-9 for tid, ns in now.items()), default=0.0
+        )
+        ticks = self._steal_ticks() - self._steal
+        stolen = ticks / os.sysconf("SC_CLK_TCK") / (os.cpu_count() or 1)
+        return max(queued, stolen)
+
+
 def write_config(path: Path, overrides: Mapping[str, Any]) -> Path:
     """A ROS 2 config YAML holding only ``overrides`` (the rest stays the defaults)."""
     path.write_text(yaml.safe_dump(dict(overrides)), encoding="utf-8")
