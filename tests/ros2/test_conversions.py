@@ -52,9 +52,13 @@ from cavs_tasks.drivers.ros2.conversions import (
 )
 from cavs_tasks.drivers.ros2.profiles import (
     DEFAULT_PROFILE,
+    INTERFACE_VARIABLE,
+    TWO_HOSTS_PROFILE,
+    check_two_hosts_environment,
     fastdds_environment,
     profile_names,
     profile_path,
+    two_hosts_environment,
 )
 from cavs_tasks.drivers.ros2.qos import QOS_PROFILE_NAMES, qos_profile
 from cavs_tasks.errors import ConfigError, DriverError, FrameError, SafetyLimitError
@@ -454,13 +458,55 @@ def test_the_default_profile_is_local_shm_selected_through_the_environment() -> 
     # Fast DDS 2.14.5's TCP channels can hang a participant's deletion (issue 9); that
     # the default opens no TCP is test_only_the_two_host_profile_reaches_the_network.
     assert DEFAULT_PROFILE == "local_shm"
-    assert set(profile_names()) == {"local_shm", "large_data"}
+    assert set(profile_names()) == {"local_shm", "large_data", "two_hosts"}
     path = profile_path()
     env = fastdds_environment()
     assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(path)
     assert env["RMW_IMPLEMENTATION"] == "rmw_fastrtps_cpp"
     with pytest.raises(ConfigError, match="fastdds_profile"):
         profile_path("no_such_profile")
+
+
+def test_the_two_host_environment_names_the_interface_both_addresses_and_the_range() -> None:
+    env = two_hosts_environment("eth1", "169.254.7.2", ["169.254.7.1"], 42)
+    assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(profile_path(TWO_HOSTS_PROFILE))
+    assert env[INTERFACE_VARIABLE] == "eth1"
+    assert env["ROS_STATIC_PEERS"] == "169.254.7.2;169.254.7.1"  # this host first
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
+    assert env["ROS_DOMAIN_ID"] == "42"
+    # The range unset is Jazzy's default, SUBNET.
+    check_two_hosts_environment({k: v for k, v in env.items() if "RANGE" not in k})
+    # The profile reads the interface from the variable, the only host-specific setting.
+    assert f"${{{INTERFACE_VARIABLE}}}" in profile_path(TWO_HOSTS_PROFILE).read_text("utf-8")
+    with pytest.raises(ConfigError, match="ROS_DOMAIN_ID"):
+        two_hosts_environment("eth1", "169.254.7.2", ["169.254.7.1"], 233)
+    with pytest.raises(ConfigError, match=r"ROS_STATIC_PEERS.*'robot\.local'"):
+        two_hosts_environment("eth1", "169.254.7.2", ["robot.local"], 42)
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({INTERFACE_VARIABLE: ""}, INTERFACE_VARIABLE),
+        ({INTERFACE_VARIABLE: "eth 1"}, INTERFACE_VARIABLE),
+        ({INTERFACE_VARIABLE: "a-name-too-long-x"}, INTERFACE_VARIABLE),
+        ({"ROS_STATIC_PEERS": ""}, "ROS_STATIC_PEERS"),
+        ({"ROS_STATIC_PEERS": "169.254.7.2;fe80::1"}, "ROS_STATIC_PEERS"),
+        ({"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}, "ROS_AUTOMATIC_DISCOVERY_RANGE"),
+        ({"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}, "ROS_AUTOMATIC_DISCOVERY_RANGE"),
+        ({"ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT"}, "ROS_AUTOMATIC_DISCOVERY_RANGE"),
+        ({"ROS_LOCALHOST_ONLY": "1"}, "ROS_LOCALHOST_ONLY"),
+    ],
+)
+def test_an_environment_that_leaves_the_two_host_profile_deaf_is_refused(
+    change: dict[str, str], field: str
+) -> None:
+    env = {**two_hosts_environment("eth1", "169.254.7.2", ["169.254.7.1"], 42), **change}
+    with pytest.raises(ConfigError) as info:
+        check_two_hosts_environment(env)
+    assert info.value.field == field
+    # The same settings with another profile are not this check's business.
+    check_two_hosts_environment({**env, **fastdds_environment(DEFAULT_PROFILE)})
 
 
 #: Run in a fresh process (Fast DDS reads its profile once per process): a session with the

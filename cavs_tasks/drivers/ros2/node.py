@@ -41,7 +41,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from cavs_tasks.drivers.ros2.conversions import time_from_msg
-from cavs_tasks.drivers.ros2.profiles import fastdds_environment
+from cavs_tasks.drivers.ros2.profiles import check_two_hosts_environment, fastdds_environment
 from cavs_tasks.drivers.ros2.qos import qos_profile
 
 __all__ = [
@@ -154,10 +154,15 @@ class RosSession:
         node_name: The node's name.
         fastdds_profile: A shipped Fast DDS profile to select first (see
             :func:`apply_fastdds_profile`), or None.
+
+    Raises:
+        ConfigError: If the environment selects ``two_hosts.xml`` without what it needs
+            (:func:`~cavs_tasks.drivers.ros2.profiles.check_two_hosts_environment`).
     """
 
     def __init__(self, node_name: str, fastdds_profile: str | None = None) -> None:
         apply_fastdds_profile(fastdds_profile)
+        check_two_hosts_environment(os.environ)
         self.context = Context()
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node(node_name, context=self.context)
