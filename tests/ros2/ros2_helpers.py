@@ -9,6 +9,7 @@ interpreter and is always ended by the fixture that started it.
 
 from __future__ import annotations
 
+import math
 import os
 import random
 import signal
@@ -16,7 +17,8 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator, Mapping
+import traceback
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -92,6 +94,61 @@ class WithheldTime:
         return max(queued, stolen)
 
 
+class FaultWatch:
+    """How long after an event a run's friction loop reports a fault, on a daemon thread.
+
+    :meth:`mark` starts :class:`WithheldTime` and runs the event (a kill, a dropped
+    link); from then on the thread polls ``runner.loop.fault`` every millisecond and
+    takes the time and the withheld time when it appears. If 0.45 s pass first, it
+    keeps where the run's thread ``run_thread`` (an ident) was: a flake's evidence.
+    """
+
+    def __init__(self, runner: Any, run_thread: int) -> None:
+        self._runner, self._run_thread = runner, run_thread
+        self._withheld = WithheldTime()
+        self._done = threading.Event()
+        self.marked = math.inf
+        """When the event's action returned (monotonic), s; inf before :meth:`mark`."""
+        self.fault = math.inf
+        """When the fault was seen (monotonic), s; inf if not (yet)."""
+        self.withheld_s = 0.0
+        """The time the machine withheld from this process from mark to fault, s."""
+        self.stack = ""
+        """The run thread's stack 0.45 s after the mark, if the fault had not come."""
+        self._thread = threading.Thread(target=self._watch, daemon=True)
+        self._thread.start()
+
+    @property
+    def latency_s(self) -> float:
+        """From the mark to the fault, s (inf without either)."""
+        return self.fault - self.marked
+
+    def mark(self, action: Callable[[], Any]) -> None:
+        """Run ``action`` (the event) and time the fault from its return."""
+        self._withheld.start()
+        action()
+        self.marked = time.monotonic()
+
+    def _watch(self) -> None:
+        while not self._done.is_set():
+            if self._runner.loop.fault is not None and self.marked < math.inf:
+                self.fault = time.monotonic()
+                self.withheld_s = self._withheld.seconds()
+                return
+            late = time.monotonic() - self.marked
+            if late > 0.45 and not self.stack:
+                frame = sys._current_frames().get(self._run_thread)
+                self.stack = f"at {late * 1000:.0f} ms:\n" + "".join(
+                    traceback.format_stack(frame) if frame is not None else []
+                )
+            self._done.wait(0.001)
+
+    def stop(self) -> None:
+        """End the thread (after the run)."""
+        self._done.set()
+        self._thread.join()
+
+
 def write_config(path: Path, overrides: Mapping[str, Any]) -> Path:
     """A ROS 2 config YAML holding only ``overrides`` (the rest stays the defaults)."""
     path.write_text(yaml.safe_dump(dict(overrides)), encoding="utf-8")
@@ -109,19 +166,34 @@ def wait_for(predicate: Callable[[], bool], timeout_s: float, poll_s: float = 0.
     return True
 
 
-class SimNodeProcess:
-    """A running ``python -m cavs_tasks.nodes.sim_node``; its stderr goes to a file."""
+def repo_environment(extra: Mapping[str, str] | None = None) -> dict[str, str]:
+    """This process's environment with ``extra`` over it, importing the package from REPO."""
+    env = {**os.environ, **(extra or {})}
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH")) if p)
+    return env
 
-    def __init__(self, args: list[str], log: Path) -> None:
+
+class SimNodeProcess:
+    """A running ``python -m cavs_tasks.nodes.sim_node``; its stderr goes to a file.
+
+    ``prefix`` goes before the interpreter (``ip netns exec NAME``: it execs, so the
+    process is still sim-node's); ``env`` is set over this process's environment.
+    """
+
+    def __init__(
+        self,
+        args: list[str],
+        log: Path,
+        prefix: Sequence[str] = (),
+        env: Mapping[str, str] | None = None,
+    ) -> None:
         self.log = log
         self._log_file = log.open("w", encoding="utf-8")
-        env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH")) if p)
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "cavs_tasks.nodes.sim_node", *args],
+            [*prefix, sys.executable, "-m", "cavs_tasks.nodes.sim_node", *args],
             stdout=self._log_file,
             stderr=subprocess.STDOUT,
-            env=env,
+            env=repo_environment(env),
             cwd=REPO,
         )
 
@@ -165,9 +237,18 @@ class SimNodeProcess:
 
 
 @contextmanager
-def sim_node(tmp_path: Path, *args: str) -> Iterator[SimNodeProcess]:
-    """sim-node with ``args``, always ended afterwards (SIGTERM, then SIGKILL)."""
-    node = SimNodeProcess(list(args), tmp_path / f"sim_node_{random.getrandbits(32):08x}.log")
+def sim_node(
+    tmp_path: Path,
+    *args: str,
+    prefix: Sequence[str] = (),
+    env: Mapping[str, str] | None = None,
+) -> Iterator[SimNodeProcess]:
+    """sim-node with ``args``, always ended afterwards (SIGTERM, then SIGKILL).
+
+    ``prefix`` and ``env``: as for :class:`SimNodeProcess`.
+    """
+    log = tmp_path / f"sim_node_{random.getrandbits(32):08x}.log"
+    node = SimNodeProcess(list(args), log, prefix, env)
     try:
         node.wait_running()
         yield node
