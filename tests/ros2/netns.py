@@ -17,9 +17,11 @@ import signal
 import subprocess
 from dataclasses import dataclass
 
+from ros2_helpers import wait_for
+
 from cavs_tasks.drivers.ros2.profiles import two_hosts_environment
 
-#: Longest wait for one ``ip`` command, s.
+#: Longest wait for one ``ip`` command, and for a link to come up, s.
 IP_TIMEOUT_S = 10.0
 
 
@@ -55,6 +57,14 @@ class Host:
     def prefix(self) -> list[str]:
         """The command prefix that runs a program in this host's namespace."""
         return ["ip", "netns", "exec", self.namespace]
+
+    def is_up(self) -> bool:
+        """Whether this end is up (operational: a participant made earlier finds no address)."""
+        shown = subprocess.run(
+            ["ip", "-n", self.namespace, "-o", "link", "show", "dev", self.interface],
+            capture_output=True, text=True, timeout=IP_TIMEOUT_S,
+        ).stdout  # fmt: skip
+        return "state UP" in shown
 
     def cell_environment(self, peer: Host, domain: int) -> dict[str, str]:
         """The environment of a cell node on this host, with ``peer`` its other host."""
@@ -123,6 +133,8 @@ class Cell:
         for end in ends:
             ip("-n", end.namespace, "addr", "add", f"{end.address}/24", "dev", end.interface)
             ip("-n", end.namespace, "link", "set", "dev", end.interface, "up")
+        for end in ends:
+            assert wait_for(end.is_up, IP_TIMEOUT_S, 0.01), f"{end.interface} did not come up"
         return first, second
 
     def close(self) -> None:
