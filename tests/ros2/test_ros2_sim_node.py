@@ -14,10 +14,8 @@ from __future__ import annotations
 
 import math
 import signal
-import sys
 import threading
 import time
-import traceback
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +27,7 @@ pytest.importorskip("rclpy")
 
 from mcap_check import expected_topics, read_all
 from ros2_helpers import (
-    WithheldTime,
+    FaultWatch,
     clean_zombie_shared_memory,
     isolate_domain,
     observer,
@@ -245,7 +243,6 @@ def test_killing_sim_node_mid_run_is_seen_within_half_a_second_and_stops_safely(
     cfg = config_file(tmp_path, sim_time)
     config = load_config(cfg)
     marks: dict[str, Any] = {}
-    withheld = WithheldTime()
     with (
         sim_node(tmp_path, "--time-scale", scale, "--config", str(cfg)) as sim,
         observer() as peer,
@@ -254,40 +251,19 @@ def test_killing_sim_node_mid_run_is_seen_within_half_a_second_and_stops_safely(
         arm_sent = record(peer, JointTrajectory, config.topics.joint_trajectory)
 
         def on_tick(t: float, tick: int, root: py_trees.behaviour.Behaviour) -> None:
-            if "killed" not in marks and _running(root, "Grasp/Lift"):
+            if "fingers" not in marks and _running(root, "Grasp/Lift"):
                 marks["fingers"] = dict(backend.gripper.positions())
-                withheld.start()
-                sim.kill()  # SIGKILL, mid-motion: no goodbye on DDS
-                marks["killed"] = time.monotonic()
+                watch.mark(sim.kill)  # SIGKILL, mid-motion: no goodbye on DDS
+                marks["killed"] = watch.marked
 
         runner, backend = ros2_runner(
             config_file=str(cfg),
             on_tick=on_tick,
         )
-        done = threading.Event()
-        main = threading.get_ident()
-
-        def watch() -> None:
-            while not done.is_set():
-                if runner.loop.fault is not None:
-                    marks["fault"] = time.monotonic()
-                    marks["withheld"] = withheld.seconds()
-                    return
-                late = time.monotonic() - marks.get("killed", math.inf)
-                if late > 0.45 and "main_stack" not in marks:
-                    # Where the run's thread is when the limit nears: a flake's evidence.
-                    frame = sys._current_frames().get(main)
-                    marks["main_stack"] = f"at {late * 1000:.0f} ms:\n" + "".join(
-                        traceback.format_stack(frame) if frame is not None else []
-                    )
-                done.wait(0.001)
-
-        watcher = threading.Thread(target=watch, daemon=True)
-        watcher.start()
+        watch = FaultWatch(runner, threading.get_ident())
         try:
             result = runner.run()
-            done.set()
-            watcher.join()
+            watch.stop()
             assert "killed" in marks, f"the run ended before Lift: {result.reasons}"
             arm_status = backend.arm.status()
             measured_joints = backend.arm.joint_positions()
@@ -297,15 +273,15 @@ def test_killing_sim_node_mid_run_is_seen_within_half_a_second_and_stops_safely(
         finally:
             backend.close()
             clean_zombie_shared_memory()
-    latency = marks["fault"] - marks["killed"]
+    latency = watch.latency_s
     clock = "sim" if sim_time else "system"
     print(
         f"\nstale frames seen {latency * 1000:.0f} ms after SIGKILL ({clock} time), of which "
-        f"{marks['withheld'] * 1000:.0f} ms the machine did not let the process run"
+        f"{watch.withheld_s * 1000:.0f} ms the machine did not let the process run"
     )
     # Half a second of the time the process was given: a host that takes the cores away
     # for seconds (seen once in CI: 3.2 s) delays every process alike.
-    assert latency - marks["withheld"] < 0.5, marks.get("main_stack")
+    assert latency - watch.withheld_s < 0.5, watch.stack
     assert result.outcome == "failure"
     assert result.stopped.split(" camera stale")[0] in ("left", "right")
     assert result.reasons[0] == f"stopped: {result.stopped}"
