@@ -31,7 +31,8 @@
     (maxInitialPeersRange; Fast DDS's default, 4, is few for a robot host's drivers).
     Nodes of one host find each other only through that host's own address, so it is
     a peer too. (OFF disables discovery altogether, static peers included;
-    SYSTEM_DEFAULT and LOCALHOST ignore or replace them.)
+    SYSTEM_DEFAULT ignores them; LOCALHOST adds 127.0.0.1, which no socket of this
+    profile can reach, and is refused as contradicting a cell on two hosts.)
   - A 640x480 bgr8 frame (921,600 bytes) travels as about 15 RTPS fragments of at
     most 65,500 bytes (the UDP limit); 4 MB socket buffers hold several frames of
     both cameras. Measured figures: README, "Two hosts".
