@@ -24,7 +24,12 @@ carries the motion it replaces (``motion=``):
   its feedback, and a confirmation passes only with the TCP within the
   tolerance (``operator_tolerance`` setup argument,
   ``RunSettings.operator_tolerance_mm`` / ``_deg``); outside it the step
-  refuses, says how far off the TCP is, and asks again.
+  refuses, says how far off the TCP is, and asks again. Given where to show
+  it (the ``operator_targets`` setup argument, an
+  :class:`~cavs_tasks.drivers.base.OperatorTargets`: over ROS 2, a topic that a
+  viewer or sim-node's simulated person reads), the step announces the
+  motion's planned waypoints and speed when it asks, and withdraws them when
+  it ends; the arm itself is never commanded.
 
 An optional operator timeout (the ``operator_timeout_s`` setup argument,
 ``RunSettings.operator_timeout_s``, ``--operator-timeout``) fails a step
@@ -52,7 +57,7 @@ from cavs_tasks.behaviours.base import (
 )
 from cavs_tasks.behaviours.motions import Motion, MotionPlanner
 from cavs_tasks.control.controller import check_config_number
-from cavs_tasks.drivers.base import Arm, Operator, Pose, Robot
+from cavs_tasks.drivers.base import Arm, Operator, OperatorTargets, Pose, Robot
 from cavs_tasks.errors import CavsError, ConfigError
 
 __all__ = [
@@ -133,8 +138,10 @@ class OperatorStep(CavsBehaviour):
 
     Setup kwargs: ``operator``; with a motion also ``robot`` and ``planner``;
     optionally ``hands`` (an Arm moved by a simulated person),
-    ``operator_timeout_s`` (s, None for no limit) and ``operator_tolerance``
-    ((m, rad), the distance gate without hands; default :data:`OPERATOR_TOLERANCE`).
+    ``operator_timeout_s`` (s, None for no limit), ``operator_tolerance``
+    ((m, rad), the distance gate without hands; default :data:`OPERATOR_TOLERANCE`)
+    and ``operator_targets`` (an OperatorTargets the motion is announced on,
+    without hands).
     """
 
     PORTS = inputs(
@@ -160,9 +167,12 @@ class OperatorStep(CavsBehaviour):
         self._robot: Robot | None = None
         self._planner: MotionPlanner | None = None
         self._hands: Arm | None = None
+        self._targets: OperatorTargets | None = None
+        self._announced = False
         self._timeout_s: float | None = None
         self._tolerance = OPERATOR_TOLERANCE
         self._prompt = ""
+        self._plan: tuple[Pose, list[Pose], float] | None = None
         self._phase = _Phase.IDLE
         self._asked_at = 0.0
         self.target: Pose | None = None
@@ -190,6 +200,8 @@ class OperatorStep(CavsBehaviour):
         self._planner = require(self.name, kwargs, "planner", self.motion.PLANNER)
         hands = kwargs.get("hands")
         if hands is None:
+            if kwargs.get("operator_targets") is not None:
+                self._targets = require(self.name, kwargs, "operator_targets", OperatorTargets)
             return
         self._hands = require(self.name, kwargs, "hands", Arm)
         assert self._robot is not None
@@ -214,12 +226,20 @@ class OperatorStep(CavsBehaviour):
         self._prompt = prompt
         self._operator.request(prompt)
         self.feedback_message = f"operator: {prompt}"
+        if self._plan is not None and self._targets is not None:
+            start, waypoints, speed = self._plan
+            self._targets.announce(start, waypoints, speed)
+            self._announced = True
 
     def _readout(self) -> str:
-        """The target's readout for the prompt; planning it may fail only without hands."""
+        """The target's readout for the prompt; planning it may fail only without hands.
+
+        Keeps the plan (start pose, waypoints, speed m/s) for the announcement.
+        """
         motion, robot, planner = self.motion, self._robot, self._planner
         assert motion is not None and robot is not None and planner is not None
         pose = robot.arm.pose()
+        self._plan = None
         try:
             waypoints = motion.plan(planner, pose, motion.read_inputs())
         except CavsError as exc:
@@ -229,6 +249,7 @@ class OperatorStep(CavsBehaviour):
         if not waypoints:
             return " (already there)"
         self.target = waypoints[-1]
+        self._plan = (pose, waypoints, planner.speed(motion.KIND))
         return f" [{_readout_text(pose, self.target)}]"
 
     def _now(self) -> float:
@@ -255,7 +276,7 @@ class OperatorStep(CavsBehaviour):
                     self.feedback_message = f"operator: {refusal}"
                     return Status.RUNNING
                 self._phase = _Phase.IDLE
-                self.feedback_message = "operator: confirmed"
+                self.feedback_message = "operator: confirmed" + self._distance_left()
                 return Status.SUCCESS
             self._phase = _Phase.MOVING
         return self._move()
@@ -271,6 +292,13 @@ class OperatorStep(CavsBehaviour):
         assert self._robot is not None and self.target is not None
         now = _distance_text(self._robot.arm.pose(), self.target)
         self.feedback_message = f"operator: {self._prompt} (now {now} from the target)"
+
+    def _distance_left(self) -> str:
+        """``", X mm and Y deg from the target"`` (0.01 units) when gated, else ''."""
+        if not self._gated():
+            return ""
+        assert self._robot is not None and self.target is not None
+        return f", {_distance_text(self._robot.arm.pose(), self.target, digits=2)} from the target"
 
     def _refusal(self) -> str:
         """Why a confirmation cannot pass yet (the TCP outside the tolerance), or ''."""
@@ -310,4 +338,7 @@ class OperatorStep(CavsBehaviour):
         """Stop the person's motion if pre-empted while moving; withdraw the request."""
         if self._phase is _Phase.MOVING and self.motion is not None:
             self.motion.stop(Status.INVALID)
+        if self._announced and self._targets is not None:
+            self._targets.withdraw()
+            self._announced = False
         self._phase = _Phase.IDLE

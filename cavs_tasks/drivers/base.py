@@ -40,6 +40,7 @@ __all__ = [
     "MotionState",
     "MotionStatus",
     "Operator",
+    "OperatorTargets",
     "Pose",
     "Robot",
     "StampedGripper",
@@ -386,6 +387,24 @@ class Operator(Protocol):
 
     def confirmed(self) -> bool:
         """Whether the operator has confirmed the last request."""
+        ...
+
+
+@runtime_checkable
+class OperatorTargets(Protocol):
+    """Where an operator step shows the person the motion to make by hand (the robot's side).
+
+    Over ROS 2 the step announces the motion it stands for on a topic, for a
+    viewer or a simulated person (``sim-node --operator-hands``) to act on; the
+    arm itself is never commanded by the step.
+    """
+
+    def announce(self, start: Pose, waypoints: Sequence[Pose], speed: float) -> None:
+        """Show the motion from ``start`` through ``waypoints`` at ``speed`` (m/s)."""
+        ...
+
+    def withdraw(self) -> None:
+        """The step ended: the announced motion no longer stands."""
         ...
 
 

@@ -31,7 +31,7 @@ from cavs_tasks.behaviours.operator import (
     check_operator_timeout,
     check_operator_tolerance,
 )
-from cavs_tasks.drivers.base import Arm, Operator, Robot
+from cavs_tasks.drivers.base import Arm, Operator, OperatorTargets, Robot
 from cavs_tasks.runtime.friction_loop import FrictionModeLoop
 from cavs_tasks.runtime.recorder import Recorder, active_step
 from cavs_tasks.task.plan import Planner
@@ -183,6 +183,8 @@ class Runner:
         settings: Rates and bounds.
         hands: The arm as a simulated person moves it, for the motions of
             operator steps (the simulator's operator mode), or None.
+        targets: Where operator steps without hands announce their motions
+            (over ROS 2: a topic a simulated person may act on), or None.
         recorder: Records the run, if given.
         on_tick: Called after every tick with (time, tick number, root), for
             live progress.
@@ -199,6 +201,7 @@ class Runner:
         recorder: Recorder | None = None,
         on_tick: Callable[[float, int, py_trees.behaviour.Behaviour], None] | None = None,
         hands: Arm | None = None,
+        targets: OperatorTargets | None = None,
     ) -> None:
         self.root = root
         self.backend = backend
@@ -209,6 +212,7 @@ class Runner:
         self.recorder = recorder
         self.on_tick = on_tick
         self.hands = hands
+        self.targets = targets
         self.tree = py_trees.trees.BehaviourTree(root)
         self.operator_steps = [n for n in root.iterate() if isinstance(n, OperatorStep)]
         """The tree's operator steps, whose waits the time limit does not count."""
@@ -227,6 +231,8 @@ class Runner:
             kwargs["operator_tolerance"] = self.settings.operator_tolerance
             if self.hands is not None:
                 kwargs["hands"] = self.hands
+            if self.targets is not None:
+                kwargs["operator_targets"] = self.targets
         self.tree.setup(**kwargs)
 
     def run(self) -> RunResult:

@@ -36,7 +36,7 @@ from cavs_tasks.control import (
     FrictionModeControl,
     ModelBasedController,
 )
-from cavs_tasks.drivers.base import Arm, Finger, Operator, Robot
+from cavs_tasks.drivers.base import Arm, Finger, Operator, OperatorTargets, Robot
 from cavs_tasks.drivers.sim import SimBackend, SimConfig, SimWorld, sim_calibration
 from cavs_tasks.drivers.sim.hand_motion import PersonSettings
 from cavs_tasks.drivers.sim.person import SimulatedPerson
@@ -155,6 +155,7 @@ def assemble(
     settings: RunSettings | None = None,
     on_tick: TickCallback | None = None,
     hands: Arm | None = None,
+    targets: OperatorTargets | None = None,
 ) -> Runner:
     """The runner of ``root`` on ``backend``, set up and checked before anything moves.
 
@@ -169,12 +170,15 @@ def assemble(
         on_tick: Live-progress callback.
         hands: The arm as a simulated person moves it, for operator steps'
             motions (see :class:`~cavs_tasks.behaviours.operator.OperatorStep`).
+        targets: Where operator steps without hands announce their motions.
 
     Raises:
         SafetyLimitError: If the pre-flight finds a command outside the limits.
     """
     recorder = Recorder(loop) if record else None
-    runner = Runner(root, backend, loop, planner, operator, settings, recorder, on_tick, hands)
+    runner = Runner(
+        root, backend, loop, planner, operator, settings, recorder, on_tick, hands, targets
+    )
     runner.setup()
     preflight(root, planner, backend.robot)
     return runner

@@ -225,7 +225,43 @@ def test_without_hands_a_confirmation_at_the_target_ends_the_step_and_nothing_mo
     robot.arm.place(step.target)
     assert [r.status for r in tick_n(step, 1, clock=robot.clock, dt=DT)] == [S]
     assert robot.arm.calls == []
-    assert step.feedback_message == "operator: confirmed"
+    assert step.feedback_message == "operator: confirmed, 0.00 mm and 0.00 deg from the target"
+
+
+class Board:
+    """An OperatorTargets that keeps what it was shown."""
+
+    def __init__(self) -> None:
+        self.shown: list[tuple[Pose, list[Pose], float] | None] = []
+
+    def announce(self, start: Pose, waypoints: Any, speed: float) -> None:
+        self.shown.append((start, list(waypoints), speed))
+
+    def withdraw(self) -> None:
+        self.shown.append(None)
+
+
+def test_without_hands_the_step_announces_its_motion_and_withdraws_it_when_it_ends() -> None:
+    # over ROS 2: the motion is shown (for a viewer, or sim-node's simulated person)
+    robot = make_robot(confirm_after=None)
+    planner = Planner(load_scene())
+    board = Board()
+    step = OperatorStep(motion=MoveTo("pregrasp", name="ToPregrasp"))
+    setup(step, **robot.setup_kwargs(planner), operator_targets=board)
+    start = robot.arm.pose()
+    tick_n(step, 2, clock=robot.clock, dt=DT)
+    assert board.shown == [(start, planner.move_to(start, "pregrasp"), planner.speed("move"))]
+    assert step.target == planner.move_to(start, "pregrasp")[-1]
+    step.stop(I)  # pre-empted, e.g. by its guard
+    assert board.shown[1:] == [None]
+    assert robot.arm.calls == []  # the arm itself is never commanded
+
+
+def test_an_operator_targets_that_is_none_of_the_kind_is_refused_at_setup() -> None:
+    robot = make_robot()
+    step = OperatorStep(motion=MoveTo("pregrasp", name="ToPregrasp"))
+    with pytest.raises(ConfigError, match=r"ToPregrasp\.setup\(operator_targets=\.\.\.\)"):
+        setup(step, **robot.setup_kwargs(Planner(load_scene())), operator_targets="a topic")
 
 
 def test_a_confirmation_away_from_the_target_is_refused_with_the_distance() -> None:
