@@ -245,6 +245,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             run_dir=out,
             goal=args.goal,
             tasks_dirs=args.tasks_dir or (),
+            operator_auto=args.manual and args.operator == "auto",
         )
         backend_close = backend.close
     if progress is not None:
@@ -289,8 +290,10 @@ def _operator_for(args: argparse.Namespace, verbose: bool) -> Any:
 
     Raises:
         CavsError: For an operator option without ``--manual``, ``--manual``
-            on the MuJoCo engine, ``--operator auto`` over ROS 2, or a terminal
-            operator with no terminal on standard input.
+            on the MuJoCo engine, or a terminal operator on the simulator with
+            no terminal on standard input. Over ROS 2 the backend's operator
+            confirms (``/cavs_tasks/continue``, and with ``--operator auto``
+            sim-node's simulated person): None is returned.
     """
     if not args.manual:
         if args.operator is not None or args.operator_timeout is not None:
@@ -306,9 +309,8 @@ def _operator_for(args: argparse.Namespace, verbose: bool) -> Any:
             "--manual", "the sim or ros2 backend (no simulated person on MuJoCo)", args.backend
         )
     if args.backend == "ros2":
-        if kind == "auto":
-            raise CavsError("--operator", "terminal over ROS 2 (a person moves the real arm)", kind)
-        return None  # the steps are confirmed on /cavs_tasks/continue
+        # Confirmed on /cavs_tasks/continue; with auto also by sim-node's person letting go.
+        return None
     if kind == "auto":
         from cavs_tasks.drivers.sim.person import AutoOperator
 
@@ -610,8 +612,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--operator",
         choices=("terminal", "auto"),
-        help="with --manual on the simulator: who confirms each step, you at the terminal "
-        "(default) or nobody (auto: the simulated person goes at once; tests, CI)",
+        help="with --manual: who confirms each step, you (default: Enter at the terminal on "
+        "the simulator, /cavs_tasks/continue over ROS 2) or nobody (auto: the simulated person "
+        "goes at once; over ROS 2, sim-node --operator-hands moves the arm and each step is "
+        "confirmed when it lets go, the distance gate deciding; tests, CI)",
     )
     run.add_argument(
         "--operator-timeout",

@@ -163,8 +163,8 @@ def test_operator_auto_runs_the_manual_routine_without_a_terminal(
         (["--operator-timeout", "5"], "--operator-timeout: expected --manual as well"),
         (["--manual", "--backend", "mujoco"], "--manual: expected the sim or ros2 backend"),
         (
-            ["--manual", "--operator", "auto", "--backend", "ros2"],
-            "--operator: expected terminal over ROS 2 (a person moves the real arm), got 'auto'",
+            ["--operator", "auto", "--backend", "ros2"],
+            "--operator: expected --manual as well",
         ),
     ],
 )

@@ -334,6 +334,7 @@ def ros2_runner(
     recording: RecordingOptions | None = None,
     run_dir: Path | None = None,
     tasks_dirs: Iterable[str | Path] = (),
+    operator_auto: bool = False,
 ) -> tuple[Runner, Ros2Backend]:
     """A ready-to-run run of a task over ROS 2, as :func:`sim_runner` is over the simulator.
 
@@ -343,8 +344,11 @@ def ros2_runner(
     runner, runs the pre-flight check of the tree against the limits, and
     (with ``services.wait_for_start``) waits for ``/cavs_tasks/start``. The
     referee (sim-node's) judges ``goal``: by default the named task's, or the
-    tube routine's for a tree file. Operator steps are confirmed on
-    ``/cavs_tasks/continue``. Close the backend when done. rclpy is imported
+    tube routine's for a tree file. Operator steps announce their motions
+    (:mod:`~cavs_tasks.drivers.ros2.operator_targets`) and are confirmed on
+    ``/cavs_tasks/continue``, or with ``operator_auto`` also when sim-node's
+    simulated person (``--operator-hands``) reports done; the TCP's distance
+    gate decides either way. Close the backend when done. rclpy is imported
     only when this is called.
 
     Args:
@@ -364,12 +368,16 @@ def ros2_runner(
         recording: With ``record``, what to record besides the CSVs
             (``run.mcap`` of what the robot publishes, ``top_view.mp4``).
         run_dir: The run folder the recording writes into.
+        operator_auto: With ``manual``, sim-node's simulated person confirms
+            each step by letting go (``--operator auto``).
 
     Raises:
-        ConfigError: For a bad config, scene, task, goal or controller.
+        ConfigError: For a bad config, scene, task, goal or controller, or
+            ``operator_auto`` without ``manual``.
         TreeLoadError: For a bad XML file.
         StaleDataError: If a topic delivers nothing within the start-up timeout
-            (the message names it).
+            (the message names it), or (``operator_auto``) no simulated person
+            publishes its done topic within it.
         CalibrationError: If a calibration record does not fit (see above).
         SafetyLimitError: If the pre-flight finds a command outside the limits.
         DriverError: If a required calibration service does not answer, or a
@@ -377,7 +385,10 @@ def ros2_runner(
     """
     from cavs_tasks.drivers.ros2.backend import Ros2Backend
     from cavs_tasks.drivers.ros2.config import load_config
+    from cavs_tasks.drivers.ros2.operator_targets import PersonOperator
 
+    if operator_auto and not manual:
+        raise ConfigError("operator_auto", "manual as well (operator steps exist only there)", None)
     config = load_config(None if config_file is None else str(config_file))
     scene = load_scene(scene_file)
     planner = Planner(scene)
@@ -390,9 +401,14 @@ def ros2_runner(
         )
     geometry = CavsGeometry()
     deadband = float(getattr(make_controller(controller, geometry), "epsilon", math.nan))
-    backend = Ros2Backend(config, scene.workspace, task_goal.name)
+    backend = Ros2Backend(config, scene.workspace, task_goal.name, operator_auto=operator_auto)
     try:
         backend.wait_ready()
+        targets = backend.operator_targets if manual else None
+        operator: Operator = backend.operator
+        if operator_auto:
+            backend.operator_targets.wait_for_person(config.startup_timeout_s)
+            operator = PersonOperator(backend.operator, backend.operator_targets)
         # friction_loop_for measures with the default detector settings.
         references = backend.calibration(DetectorConfig())
         loop = friction_loop_for(backend.robot, controller, geometry, references)
@@ -408,10 +424,11 @@ def ros2_runner(
             root,
             loop,
             planner,
-            operator=backend.operator,
+            operator=operator,
             record=record,
             settings=settings,
             on_tick=ticked,
+            targets=targets,
         )
         if not backend.wait_for_start():
             raise DriverError(

@@ -29,7 +29,10 @@ from std_msgs.msg import Float64MultiArray, String
 from cavs_tasks.drivers.base import Finger, Pose
 from cavs_tasks.drivers.ros2.conversions import (
     IMAGE_ENCODINGS,
+    CartesianTrajectory,
     TrajectoryPoint,
+    cartesian_trajectory_from_msg,
+    cartesian_trajectory_to_msg,
     duration_from_msg,
     duration_to_msg,
     finger_command_from_msg,
@@ -385,6 +388,53 @@ def test_joint_trajectory_round_trip() -> None:
 def test_joint_trajectory_refuses_bad_points(points: list[TrajectoryPoint]) -> None:
     with pytest.raises(DriverError, match="joint_trajectory"):
         joint_trajectory_to_msg(UR, points)
+
+
+def _tcp_path(times: tuple[float, ...]) -> CartesianTrajectory:
+    poses = tuple(Pose((0.4 + 0.01 * i, -0.1, 0.06), (0.0, 1.0, 0.0, 0.0)) for i in range(2))
+    return CartesianTrajectory(poses, times, 12.5, "base")
+
+
+def test_cartesian_trajectory_round_trip_and_withdrawal() -> None:
+    path = _tcp_path((0.5, 1.25))
+    msg = cartesian_trajectory_to_msg(path, "tcp")
+    assert msg.joint_names == ["tcp"]
+    assert msg.header.frame_id == "base"
+    assert [len(p.transforms) for p in msg.points] == [1, 1]
+    assert cartesian_trajectory_from_msg(msg) == path
+    empty = cartesian_trajectory_to_msg(CartesianTrajectory((), (), 13.0, "base"), "tcp")
+    assert cartesian_trajectory_from_msg(empty).poses == ()  # an operator step's withdrawal
+
+
+@pytest.mark.parametrize(
+    ("times", "field"),
+    [
+        ((0.5,), "operator_target.points: expected 2 times"),
+        ((0.5, 0.5), r"operator_target.points\[1\].time_from_start: expected a time after 0.5 s"),
+        ((0.0, 1.0), r"operator_target.points\[0\].time_from_start: expected a time after 0"),
+    ],
+)
+def test_a_cartesian_trajectory_with_bad_times_is_refused_naming_the_field(
+    times: tuple[float, ...], field: str
+) -> None:
+    with pytest.raises(DriverError, match=field):
+        cartesian_trajectory_to_msg(_tcp_path(times), "tcp")
+
+
+def test_a_received_cartesian_trajectory_is_checked_point_by_point() -> None:
+    msg = cartesian_trajectory_to_msg(_tcp_path((0.5, 1.25)), "tcp")
+    msg.points[1].transforms = []
+    with pytest.raises(DriverError, match=r"operator_target.points\[1\].transforms: expected one"):
+        cartesian_trajectory_from_msg(msg)
+    msg = cartesian_trajectory_to_msg(_tcp_path((0.5, 1.25)), "tcp")
+    msg.points[0].time_from_start = duration_to_msg(2.0)
+    with pytest.raises(DriverError, match=r"points\[1\].time_from_start: expected a time after"):
+        cartesian_trajectory_from_msg(msg)
+    msg = cartesian_trajectory_to_msg(_tcp_path((0.5, 1.25)), "tcp")
+    msg.points[0].transforms[0].rotation.w = 0.0
+    msg.points[0].transforms[0].rotation.y = 0.0
+    with pytest.raises(ConfigError):
+        cartesian_trajectory_from_msg(msg)
 
 
 # --- finger commands --------------------------------------------------------------------

@@ -27,6 +27,11 @@ its capture (the gripper's JointState stamps; see
 :mod:`cavs_tasks.runtime.friction_loop`), so frames taken while a finger is
 still moving are used as they come.
 
+Operator steps announce their motions on ``topics.operator_target``
+(:attr:`Ros2Backend.operator_targets`, :mod:`~cavs_tasks.drivers.ros2.operator_targets`);
+with ``operator_auto`` a simulated person's done on ``topics.operator_done``
+confirms them.
+
 A stop requested on ``/cavs_tasks/stop`` is what
 :meth:`Ros2Backend.stop_requested` returns; the runner asks after every wait,
 then stops the arm and holds the fingers.
@@ -48,6 +53,7 @@ from cavs_tasks.drivers.ros2.cameras import Ros2Cameras
 from cavs_tasks.drivers.ros2.config import Ros2Config
 from cavs_tasks.drivers.ros2.gripper import Ros2Gripper
 from cavs_tasks.drivers.ros2.node import RosClock, RosSession
+from cavs_tasks.drivers.ros2.operator_targets import Ros2OperatorTargets
 from cavs_tasks.drivers.ros2.qos import qos_profile
 from cavs_tasks.drivers.ros2.reporting import StatusReporter
 from cavs_tasks.drivers.ros2.services import RunServices, TriggerOperator
@@ -75,19 +81,26 @@ class Ros2Backend:
         config: Names, QoS, limits and timeouts.
         workspace: The box the TCP must stay in (the scene's).
         goal: The goal sim-node's referee judges the run against.
+        operator_auto: Operator steps are confirmed when sim-node's simulated
+            person reports done (``--operator auto``), as well as on continue.
 
     Raises:
         ConfigError: For a Fast DDS profile that is not shipped.
     """
 
     def __init__(
-        self, config: Ros2Config, workspace: Workspace, goal: str = "tube-routine"
+        self,
+        config: Ros2Config,
+        workspace: Workspace,
+        goal: str = "tube-routine",
+        *,
+        operator_auto: bool = False,
     ) -> None:
         self.config = config
         self.goal = goal
         self.session = RosSession(config.node_name, config.fastdds_profile)
         try:
-            self._build(config, workspace)
+            self._build(config, workspace, operator_auto)
         except BaseException:
             self.session.close()
             raise
@@ -100,7 +113,7 @@ class Ros2Backend:
             wrench=self.wrench,
         )
 
-    def _build(self, config: Ros2Config, workspace: Workspace) -> None:
+    def _build(self, config: Ros2Config, workspace: Workspace, operator_auto: bool) -> None:
         session, qos = self.session, config.qos
         states = qos_profile(qos.states, qos.depth)
         commands = qos_profile(qos.commands, qos.depth)
@@ -161,6 +174,17 @@ class Ros2Backend:
         self.operator = TriggerOperator()
         self.services = RunServices(
             session, config.services, self.operator, started=not config.services.wait_for_start
+        )
+        self.operator_targets = Ros2OperatorTargets(
+            session,
+            self.clock,
+            config.topics.operator_target,
+            config.topics.operator_done,
+            config.base_frame,
+            config.arm.max_angular_speed_rad_s,
+            commands,
+            self.operator,
+            auto_confirm=operator_auto,
         )
         self.reporter = StatusReporter(
             session, self.clock, config, self.cameras, self.arm, self.gripper, self._counters

@@ -192,6 +192,8 @@ class TopicNames:
     diagnostics: str
     tree: str
     wrench: str
+    operator_target: str
+    operator_done: str
 
     def __post_init__(self) -> None:
         for key in _PER_FINGER:

@@ -43,21 +43,29 @@ import numpy as np
 import numpy.typing as npt
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Pose as PoseMsg
-from geometry_msgs.msg import PoseStamped, Vector3, Vector3Stamped, WrenchStamped
+from geometry_msgs.msg import PoseStamped, Transform, Vector3, Vector3Stamped, WrenchStamped
 from sensor_msgs.msg import CameraInfo, CompressedImage, Image, JointState
 from std_msgs.msg import Float64MultiArray, Header
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajectory_msgs.msg import (
+    JointTrajectory,
+    JointTrajectoryPoint,
+    MultiDOFJointTrajectory,
+    MultiDOFJointTrajectoryPoint,
+)
 
 from cavs_tasks.drivers.base import FINGERS, Finger, Frame, Pose, Wrench
 from cavs_tasks.errors import DriverError, FrameError, SafetyLimitError
 
 __all__ = [
     "IMAGE_ENCODINGS",
+    "CartesianTrajectory",
     "RedArea",
     "StampedImage",
     "StampedPose",
     "TrajectoryPoint",
     "camera_info_to_msg",
+    "cartesian_trajectory_from_msg",
+    "cartesian_trajectory_to_msg",
     "duration_from_msg",
     "duration_to_msg",
     "finger_command_from_msg",
@@ -772,6 +780,84 @@ def joint_trajectory_from_msg(
             )
         )
     return names, points
+
+
+# --- Cartesian trajectories (an operator step's announced motion) ----------------------
+
+
+class CartesianTrajectory(NamedTuple):
+    """Timed TCP poses in the base frame: what an operator step announces.
+
+    No poses means "withdrawn" (the step ended).
+    """
+
+    poses: tuple[Pose, ...]
+    times: tuple[float, ...]
+    """Time from the start at which each pose is reached, s."""
+    stamp: float
+    """When it was announced, s (the announcement's identity)."""
+    frame_id: str
+
+
+def _increasing(field: str, times: Sequence[float]) -> None:
+    last = 0.0
+    for i, t in enumerate(times):
+        if not (math.isfinite(t) and t > last):
+            raise DriverError(f"{field}[{i}].time_from_start", f"a time after {last} s", t)
+        last = t
+
+
+def cartesian_trajectory_to_msg(
+    trajectory: CartesianTrajectory, joint_name: str
+) -> MultiDOFJointTrajectory:
+    """A trajectory_msgs/MultiDOFJointTrajectory of one "joint" (the TCP) through the poses.
+
+    Each point holds one transform (the pose in ``frame_id``) and its time from the start.
+
+    Raises:
+        DriverError: If the lengths differ or the times are not positive and increasing.
+    """
+    field = "operator_target.points"
+    if len(trajectory.poses) != len(trajectory.times):
+        raise DriverError(field, f"{len(trajectory.poses)} times", len(trajectory.times))
+    _increasing(field, trajectory.times)
+    msg = MultiDOFJointTrajectory(header=_header(trajectory.stamp, trajectory.frame_id))
+    msg.joint_names = [joint_name]
+    for pose, t in zip(trajectory.poses, trajectory.times, strict=True):
+        transform = Transform()
+        transform.translation.x, transform.translation.y, transform.translation.z = pose.position
+        r = transform.rotation
+        r.x, r.y, r.z, r.w = pose.orientation
+        msg.points.append(
+            MultiDOFJointTrajectoryPoint(transforms=[transform], time_from_start=duration_to_msg(t))
+        )
+    return msg
+
+
+def cartesian_trajectory_from_msg(msg: MultiDOFJointTrajectory) -> CartesianTrajectory:
+    """The poses, times, stamp and frame of :func:`cartesian_trajectory_to_msg`'s message.
+
+    Raises:
+        DriverError: For a point without exactly one transform, or times that are not
+            positive and increasing.
+        ConfigError: For a non-finite coordinate or a zero quaternion (from ``Pose``).
+    """
+    poses, times = [], []
+    for i, point in enumerate(msg.points):
+        if len(point.transforms) != 1:
+            raise DriverError(
+                f"operator_target.points[{i}].transforms",
+                "one transform (the TCP)",
+                len(point.transforms),
+            )
+        tr = point.transforms[0]
+        v, q = tr.translation, tr.rotation
+        poses.append(Pose(position=(v.x, v.y, v.z), orientation=(q.x, q.y, q.z, q.w)))
+        times.append(duration_from_msg(point.time_from_start))
+    _increasing("operator_target.points", times)
+    return CartesianTrajectory(
+        tuple(poses), tuple(times), time_from_msg(msg.header.stamp), str(msg.header.frame_id)
+    )
 
 
 # --- finger commands ------------------------------------------------------------------

@@ -44,6 +44,12 @@ topics:
   diagnostics: /diagnostics                                            # diagnostic_msgs/DiagnosticArray
   tree: /cavs_tasks/tree                                               # std_msgs/String
   wrench: /force_torque_sensor_broadcaster/wrench                      # geometry_msgs/WrenchStamped
+  operator_target: /cavs_tasks/operator/target    # trajectory_msgs/MultiDOFJointTrajectory: an operator
+                                                 # step's motion (the TCP's timed poses, base frame),
+                                                 # announced when it asks, empty when it ends
+  operator_done: /cavs_sim/person/done           # std_msgs/Header: sim-node's simulated person
+                                                 # (--operator-hands) let go of the arm after the
+                                                 # motion announced at header.stamp
 
 services:                      # std_srvs/Trigger
   start: /cavs_tasks/start
