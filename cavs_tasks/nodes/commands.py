@@ -70,6 +70,26 @@ def add_sim_node_arguments(parser: argparse.ArgumentParser) -> None:
         "with cameras.measure: camera)",
     )
     parser.add_argument(
+        "--operator-hands",
+        action="store_true",
+        help="a simulated person's hands on the arm: operator steps' announced motions "
+        "(topics.operator_target) are made by hand, with the planar simulator's placement "
+        "error and one correction, and each let-go is reported on topics.operator_done "
+        "(for run --backend ros2 --manual --operator auto)",
+    )
+    parser.add_argument(
+        "--person-error-scale",
+        type=number("", minimum=0.0, most=10.0),
+        help="with --operator-hands: both placement-error sigmas times this "
+        "(default 1: 1 mm and 1.5 deg per axis)",
+    )
+    parser.add_argument(
+        "--person-residual",
+        type=number("", minimum=0.0, most=1.0),
+        help="with --operator-hands: the part of each axis's error the one correction "
+        "leaves (default 0.25; 1: no correction)",
+    )
+    parser.add_argument(
         "--no-camera",
         action="append",
         choices=("left", "right"),

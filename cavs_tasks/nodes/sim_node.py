@@ -34,6 +34,20 @@ Accepted, as a robot would:
   ``SimGripper.command_positions``; one outside the travel is refused and
   counted (the referee reports it), and the node carries on.
 
+Operator mode (``--operator-hands``): a simulated person's hands on the arm, as
+a person's in freedrive. An operator step of a client (``cavs-tasks run
+--backend ros2 --manual``) announces the motion it stands for on
+``topics.operator_target`` (``trajectory_msgs/MultiDOFJointTrajectory`` of the
+TCP, base frame). The person (:class:`~cavs_tasks.drivers.sim.person.SimulatedPerson`,
+seeded by ``--seed``: the planar simulator's person, its placement error and
+its one correction) moves the arm through those poses at the motion's
+speed (the fastest linear speed between neighbouring points, as for a joint
+trajectory), and on letting go publishes the announcement's header on
+``topics.operator_done`` (``std_msgs/Header``), with the TCP state of that
+step already out. An empty announcement (the step ended) stops the hand where
+it is; a command from the client (a trajectory or a target) takes the arm from
+the person.
+
 Services (std_srvs/Trigger, JSON in the message): ``/cavs_sim/verdict``, the
 referee's verdict of the run so far against every goal of
 :data:`cavs_tasks.task.goals.GOALS` (the client takes its task's), and
@@ -63,6 +77,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import math
 import sys
 import threading
@@ -76,14 +91,16 @@ import numpy.typing as npt
 from geometry_msgs.msg import PoseStamped, Vector3Stamped, WrenchStamped
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Image, JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, Header
 from std_srvs.srv import Trigger
-from trajectory_msgs.msg import JointTrajectory
+from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 
-from cavs_tasks.drivers.base import FINGERS, Finger, Pose
+from cavs_tasks.drivers.base import FINGERS, Finger, MotionState, Pose
 from cavs_tasks.drivers.ros2.config import Ros2Config, load_config
 from cavs_tasks.drivers.ros2.conversions import (
+    CartesianTrajectory,
     RedArea,
+    cartesian_trajectory_from_msg,
     finger_command_from_msg,
     image_to_cdr,
     joint_state_to_msg,
@@ -99,7 +116,9 @@ from cavs_tasks.drivers.ros2.qos import qos_profile
 from cavs_tasks.drivers.ros2.sim_protocol import calibration_to_json, verdicts_to_json
 from cavs_tasks.drivers.sim import ArmLimits, CameraSettings, GripperSettings, SimConfig, SimWorld
 from cavs_tasks.drivers.sim.calibration import sim_calibration
-from cavs_tasks.errors import CavsError
+from cavs_tasks.drivers.sim.hand_motion import PersonSettings
+from cavs_tasks.drivers.sim.person import SimulatedPerson
+from cavs_tasks.errors import CavsError, ConfigError
 from cavs_tasks.kinematics import UR5, forward_pose, inverse, nearest, unwrap_near
 from cavs_tasks.nodes.process import node_main, stop_on_signals
 from cavs_tasks.perception.detector import RedAreaDetector
@@ -146,6 +165,8 @@ class SimNodeOptions:
             keep their capture stamps and go out late, as a real camera's do.
         camera_side: Also publish each frame's red area, measured here
             (``topics.red_area``), as camera-node does.
+        person: A simulated person's hands on the arm, moving it to operator
+            steps' announced motions (``--operator-hands``), or None.
     """
 
     config: Ros2Config
@@ -160,6 +181,7 @@ class SimNodeOptions:
     cameras_off: tuple[Finger, ...] = ()
     camera_latency_s: float = 0.0
     camera_side: bool = False
+    person: PersonSettings | None = None
 
     @property
     def uses_sim_time(self) -> bool:
@@ -186,6 +208,8 @@ class SimCounters:
     malformed: int = 0
     ik_failures: int = 0
     last_refusal: str = ""
+    person_motions: int = 0  # announced motions the simulated person started
+    person_done: int = 0  # ... and let go after (published on topics.operator_done)
     stalls: int = 0  # sim time: steps over a camera period late (the schedule restarted)
 
 
@@ -208,6 +232,14 @@ class SimNode:
         self._dh = UR5
         self._joints = np.asarray(cfg.sim_node.reference_joints_rad, dtype=np.float64)
         self._joints_pose: Pose | None = None
+        self.person = (
+            None
+            if options.person is None
+            else SimulatedPerson(
+                self.world.arm, self.world.config.arm, options.person, options.seed
+            )
+        )
+        self._person_for: Header | None = None  # the announcement the person is moving for
         self._running = threading.Event()
         self._publishing = tuple(f for f in FINGERS if f not in options.cameras_off)
         self._detector = RedAreaDetector()
@@ -271,6 +303,15 @@ class SimNode:
             session.guard(topics.finger_commands, self._on_fingers),
             commands,
         )
+        self._done_pub = None
+        if self.person is not None:
+            self._done_pub = node.create_publisher(Header, topics.operator_done, commands)
+            node.create_subscription(
+                MultiDOFJointTrajectory,
+                topics.operator_target,
+                session.guard(topics.operator_target, self._on_operator_target),
+                commands,
+            )
         node.create_service(Trigger, cfg.services.sim_verdict, self._on_verdict)
         node.create_service(Trigger, cfg.services.sim_calibration, self._on_calibration)
 
@@ -292,7 +333,7 @@ class SimNode:
         tool = self.config.arm.tool_z_m
         poses = [forward_pose([p.positions[i] for i in order], self._dh, tool) for p in points]
         times = [p.time_from_start for p in points]
-        self._queue.append(lambda: self._replay(poses, times))
+        self._queue.append(lambda: self._robot_takes_arm(lambda: self._replay(poses, times)))
 
     def _on_target(self, msg: PoseStamped) -> None:
         try:
@@ -309,8 +350,25 @@ class SimNode:
         self.counters.targets += 1
         speed = self.world.config.arm.max_speed_m_s
         self._queue.append(
-            lambda: self._guarded(lambda: self.world.arm.move_to(stamped.pose, speed))
+            lambda: self._robot_takes_arm(
+                lambda: self._guarded(lambda: self.world.arm.move_to(stamped.pose, speed))
+            )
         )
+
+    def _on_operator_target(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            trajectory = cartesian_trajectory_from_msg(msg)
+        except CavsError as exc:
+            self._malformed("operator target", exc)
+            return
+        if trajectory.frame_id not in ("", self.config.base_frame):
+            self._malformed(
+                "operator target",
+                ValueError(f"frame {trajectory.frame_id!r}, not {self.config.base_frame!r}"),
+            )
+            return
+        header = Header(stamp=msg.header.stamp, frame_id=self.config.base_frame)
+        self._queue.append(lambda: self._hand_over(trajectory, header))
 
     def _on_fingers(self, msg: Float64MultiArray) -> None:
         try:
@@ -362,20 +420,61 @@ class SimNode:
             self.counters.last_refusal = str(exc)
             self.session.logger.warning(f"refused: {exc}")
 
-    def _replay(self, poses: list[Pose], times: list[float]) -> None:
-        arm = self.world.arm
-        if not poses:
-            arm.stop()
-            return
+    def _replay_speed(self, poses: Sequence[Pose], times: Sequence[float]) -> float:
+        """The fastest linear speed between neighbouring timed poses from the TCP, m/s.
+
+        At least :data:`MIN_REPLAY_SPEED_M_S`, at most the arm's limit.
+        """
         limit = self.world.config.arm.max_speed_m_s
         speed = MIN_REPLAY_SPEED_M_S
-        previous, t_prev = arm.pose(), 0.0
+        previous, t_prev = self.world.arm.pose(), 0.0
         for pose, t in zip(poses, times, strict=True):
             dt = t - t_prev
             step = math.dist(previous.position, pose.position)
             speed = max(speed, step / dt if dt > 0 else limit)
             previous, t_prev = pose, t
-        self._guarded(lambda: arm.move_along(poses, min(speed, limit)))
+        return min(speed, limit)
+
+    def _replay(self, poses: list[Pose], times: list[float]) -> None:
+        arm = self.world.arm
+        if not poses:
+            arm.stop()
+            return
+        speed = self._replay_speed(poses, times)
+        self._guarded(lambda: arm.move_along(poses, speed))
+
+    def _robot_takes_arm(self, command: Callable[[], None]) -> None:
+        """A client's arm command: the person's motion, if any, is over without a done."""
+        self._person_for = None
+        command()
+
+    def _hand_over(self, trajectory: CartesianTrajectory, header: Header) -> None:
+        """The person moves the arm through an announced motion (none: stops where the hand is)."""
+        person = self.person
+        assert person is not None
+        moving, self._person_for = self._person_for, None
+        if not trajectory.poses:
+            if moving is not None:
+                person.cancel()
+            return
+        speed = self._replay_speed(trajectory.poses, trajectory.times)
+
+        def start() -> None:
+            person.move_along(trajectory.poses, speed)
+            self.counters.person_motions += 1
+            self._person_for = header
+
+        self._guarded(start)
+
+    def _person_let_go(self) -> None:
+        """Publish the announcement's header once the person's motion for it has ended."""
+        header = self._person_for
+        if header is None or self.world.arm.status().state is MotionState.RUNNING:
+            return
+        assert self._done_pub is not None
+        self._person_for = None
+        self.counters.person_done += 1
+        self._done_pub.publish(header)
 
     def _stamp(self, t: float) -> float:
         return self._stamp0 + t
@@ -478,6 +577,8 @@ class SimNode:
                 if due:
                     next_state += state_period
                 self._publish(t, last_seq, due)
+                if due:  # after the step's TCP state: the client reads the pose let go at
+                    self._person_let_go()
                 if opts.duration_s is not None and t >= opts.duration_s:
                     break
         finally:
@@ -544,7 +645,32 @@ def options_from_args(args: argparse.Namespace) -> SimNodeOptions:
         cameras_off=tuple(Finger(f) for f in args.no_camera or ()),
         camera_latency_s=args.camera_latency,
         camera_side=args.camera_side,
+        person=_person(args),
     )
+
+
+def _person(args: argparse.Namespace) -> PersonSettings | None:
+    """The simulated person of ``--operator-hands`` (None without it).
+
+    Raises:
+        ConfigError: For a person option without ``--operator-hands``.
+    """
+    if not args.operator_hands:
+        for flag, value in (
+            ("--person-error-scale", args.person_error_scale),
+            ("--person-residual", args.person_residual),
+        ):
+            if value is not None:
+                raise ConfigError(
+                    flag, "--operator-hands as well (the person it sets)", None, show_got=False
+                )
+        return None
+    person = PersonSettings()
+    if args.person_residual is not None:
+        person = dataclasses.replace(person, correction_residual=args.person_residual)
+    if args.person_error_scale is not None:
+        person = person.scaled(args.person_error_scale)
+    return person
 
 
 def run_sim_node(options: SimNodeOptions) -> int:
