@@ -335,17 +335,20 @@ class SimNode:
         times = [p.time_from_start for p in points]
         self._queue.append(lambda: self._robot_takes_arm(lambda: self._replay(poses, times)))
 
+    def _in_base_frame(self, what: str, frame_id: str) -> bool:
+        """Whether ``frame_id`` is the base frame (or empty); else counted as malformed."""
+        if frame_id in ("", self.config.base_frame):
+            return True
+        self._malformed(what, ValueError(f"frame {frame_id!r}, not {self.config.base_frame!r}"))
+        return False
+
     def _on_target(self, msg: PoseStamped) -> None:
         try:
             stamped = pose_stamped_from_msg(msg)
         except CavsError as exc:
             self._malformed("Cartesian target", exc)
             return
-        if stamped.frame_id not in ("", self.config.base_frame):
-            self._malformed(
-                "Cartesian target",
-                ValueError(f"frame {stamped.frame_id!r}, not {self.config.base_frame!r}"),
-            )
+        if not self._in_base_frame("Cartesian target", stamped.frame_id):
             return
         self.counters.targets += 1
         speed = self.world.config.arm.max_speed_m_s
@@ -361,11 +364,7 @@ class SimNode:
         except CavsError as exc:
             self._malformed("operator target", exc)
             return
-        if trajectory.frame_id not in ("", self.config.base_frame):
-            self._malformed(
-                "operator target",
-                ValueError(f"frame {trajectory.frame_id!r}, not {self.config.base_frame!r}"),
-            )
+        if not self._in_base_frame("operator target", trajectory.frame_id):
             return
         header = Header(stamp=msg.header.stamp, frame_id=self.config.base_frame)
         self._queue.append(lambda: self._hand_over(trajectory, header))
@@ -587,6 +586,11 @@ class SimNode:
                 self.session.logger.info(
                     f"sim-node: {self.counters.stalls} stalls of over a camera period paused "
                     "sim time"
+                )
+            if self.person is not None:
+                self.session.logger.info(
+                    f"sim-node: the simulated person made {self.counters.person_motions} "
+                    f"motions and let go after {self.counters.person_done}"
                 )
             while self._queue:  # answer waiting service calls rather than leave them hanging
                 with contextlib.suppress(Exception):
