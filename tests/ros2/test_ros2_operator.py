@@ -11,17 +11,17 @@ which says why).
 
 from __future__ import annotations
 
+import argparse
 import re
 import time
 from pathlib import Path
-from typing import Any
 
 import pytest
 
 pytest.importorskip("rclpy")
 
 from geometry_msgs.msg import PoseStamped
-from ros2_helpers import isolate_domain, observer, record, sim_node, write_config
+from ros2_helpers import isolate_domain, observer, record, sim_node, wait_for, write_config
 from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 
@@ -48,9 +48,7 @@ def _domain(monkeypatch: pytest.MonkeyPatch) -> int:
     return isolate_domain(monkeypatch)
 
 
-def _sim_node_args(*argv: str) -> Any:
-    import argparse
-
+def _sim_node_args(*argv: str) -> argparse.Namespace:
     parser = argparse.ArgumentParser()
     add_sim_node_arguments(parser)
     return parser.parse_args(list(argv))
@@ -170,6 +168,8 @@ def test_the_routine_in_operator_mode_succeeds_over_ros2_moved_by_sim_nodes_pers
         wall0 = time.monotonic()
         runner, backend = ros2_runner(config_file=str(cfg), manual=True, operator_auto=True)
         try:
+            # the observer sees the client's announcements before the first is made
+            assert wait_for(lambda: peer.node.count_publishers(topics.operator_target) > 0, 10.0)
             result = runner.run()
         finally:
             backend.close()
