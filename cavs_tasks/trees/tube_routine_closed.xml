@@ -19,15 +19,16 @@
     little to it but is already above 1.6 N.
   - The lift is guarded by a PullReaction: as the pull nears half the SC
     capacity the tree assumes, the SC target rises toward r_img 1.06, below
-    the overload warning. The wrap and the hook hold at 1.06 from the start.
+    the overload warning. The wrap and the hook hold at 1.063 from the start:
+    the default band's safe squeeze (1.0639, `cavs-tasks band`), rounded down.
   - Before the wrap, Prestretch stretches the held tube by feel to the strain
     the whole tube needs to hook (10 %), or to where the grip starts to slip,
     and the wrap keeps the strain it measured: the piece laid on the cylinder
     keeps it (capstan friction), so the hook's piece needs no more than the
     uniform tension. HookWithSearch places hook B with that measured strain.
   - HookWithSearch lowers hook B, tugs to check it seated, and on a miss
-    raises it and tries again along the tube and to either side (at most 15
-    tries, each reported).
+    raises it and tries again along the tube (1.5 mm apart) and to either side
+    (at most 15 tries, each reported).
     A hook that never seats fails the tree with the tube still held: it is
     never released on a miss.
 
@@ -96,7 +97,7 @@
        grip slips, and wrap at the strain measured. -->
   <BehaviorTree ID="Wrap">
     <Sequence name="Wrap">
-      <SetFrictionMode name="SetMode" mode="SC" r_target="1.06"/>
+      <SetFrictionMode name="SetMode" mode="SC" r_target="1.063"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedStretch">
         <Prestretch name="Stretch" bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"
@@ -130,18 +131,32 @@
     </Sequence>
   </BehaviorTree>
 
-  <!-- Step 5: hold in SC at the largest safe squeeze, r_img 1.06, and put the hook on
-       the pin, stretching the tube, checking by a tug and searching on a miss. The
+  <!-- Step 5: hold in SC at the largest safe squeeze, r_img 1.063, and put the hook
+       on the pin, stretching the tube, checking by a tug and searching on a miss. The
        hook is the routine's largest pull: the plan stretches the tube to 2.2 N
        (nominal EA times the hook strain), past the nominal grip's 2.15 N at r_img
-       1.00, and a pull reaction would lag a stretch that rises at 2-3 N/s. -->
+       1.00, and a pull reaction would lag a stretch that rises at 2-3 N/s.
+       1.063 is the default band's safe squeeze, 1.0639, rounded down: a CAVS at
+       the band's corner (SC reference 3 % high, force x1.1) reaches the 2.0 N
+       overload at a reading of 1.0639, and the loop settles onto a target from
+       below (the largest force at that corner over whole runs of 12 drawn worlds:
+       1.95-1.99 N; at 1.07, 2.02 N, an overload). For
+       another band, put its safe squeeze here: `cavs-tasks band` prints it for a
+       band file.
+       The search steps 1.5 mm along the tube, not the leaf's 2 mm: on soft tubes
+       (EA about 16 N, seeds 35 and 76 of the default band) tries 2 mm apart in the
+       tool's offset put hook B up to 4.1 mm apart when moving outward (1.2-1.3 mm
+       inward), wider than the 3.4-3.5 mm window of those draws' tolerances, so
+       the search stepped over the pin; the cause in the simulator was not traced.
+       With 1.5 mm, 15 tries cover 3 mm either side of the re-centred plan. -->
   <BehaviorTree ID="Hook">
     <Sequence name="Hook">
-      <SetFrictionMode name="SetMode" mode="SC" r_target="1.06"/>
+      <SetFrictionMode name="SetMode" mode="SC" r_target="1.063"/>
       <WaitForFrictionMode name="WaitMode"/>
       <Guarded name="GuardedHook">
         <HookWithSearch name="HookTube" bias_x="{wrist_bias_x}" bias_y="{wrist_bias_y}"
-                        anchor_strain="{anchor_strain}" axial_stiffness_n="{tube_ea}"/>
+                        anchor_strain="{anchor_strain}" axial_stiffness_n="{tube_ea}"
+                        search_step="0.0015"/>
         <FrictionModeGuard name="GuardMode"/>
       </Guarded>
     </Sequence>

@@ -13,7 +13,9 @@ from pathlib import Path
 import pytest
 
 from cavs_tasks.band import load_band
+from cavs_tasks.band.band import WorldDraw
 from cavs_tasks.drivers.sim import SimConfig
+from cavs_tasks.model import DEFAULT_OVERLOAD
 from cavs_tasks.runtime.runner import RunResult, RunSettings
 from cavs_tasks.runtime.session import sim_runner
 from cavs_tasks.trees.tasks import task_file
@@ -75,6 +77,34 @@ def test_a_hook_that_never_seats_fails_with_the_tube_held_not_dropped(tmp_path: 
     assert any("hook B did not seat: try 1 at +0.0 mm: missed" in r for r in result.reasons)
     assert world.tube.held  # never released on a miss
     assert not [e for e in world.tube.events if e.kind == "drop"]
+
+
+def test_at_the_band_s_overload_corner_the_closed_routine_presses_below_the_limit() -> None:
+    """Both CAVS at the band's corner: SC reference 3 % high and Fig. 3's force x1.1.
+
+    The wrap and the hook hold at the band's safe squeeze, rounded down: a reading
+    there presses this CAVS at the 2.0 N overload, so the run stays below it only
+    if the loop settles onto the target from below. Seed 7's world otherwise (the
+    largest force of the 12 corner worlds tried, 1.989 N).
+    """
+    band = load_band(None)
+    draw = band.draw(7)
+    corner = dict(draw.values)
+    for finger in ("left", "right"):
+        for name in (f"calibration_error_{finger}", f"cavs_force_{finger}"):
+            corner[name] = band.quantities[name].high
+    runner, world = sim_runner(
+        task="tube-routine-closed",
+        seed=7,
+        draw=WorldDraw(draw.seed, draw.band, corner),
+        settings=RunSettings(max_time_s=300.0),
+    )
+    world.trace = []
+    result = runner.run()
+    assert result.outcome == "success", result.reasons
+    assert not world.overloads
+    peak = max(max(row.force_n) for row in world.trace)
+    assert 1.9 < peak < DEFAULT_OVERLOAD.force_n
 
 
 @pytest.mark.parametrize("seed", [0, 1])
