@@ -112,6 +112,7 @@ from cavs_tasks.drivers.ros2.conversions import (
     wrench_to_msg,
 )
 from cavs_tasks.drivers.ros2.node import RosSession
+from cavs_tasks.drivers.ros2.operator_targets import ANNOUNCEMENT_QOS
 from cavs_tasks.drivers.ros2.qos import qos_profile
 from cavs_tasks.drivers.ros2.sim_protocol import calibration_to_json, verdicts_to_json
 from cavs_tasks.drivers.sim import ArmLimits, CameraSettings, GripperSettings, SimConfig, SimWorld
@@ -310,7 +311,7 @@ class SimNode:
                 MultiDOFJointTrajectory,
                 topics.operator_target,
                 session.guard(topics.operator_target, self._on_operator_target),
-                commands,
+                ANNOUNCEMENT_QOS,
             )
         node.create_service(Trigger, cfg.services.sim_verdict, self._on_verdict)
         node.create_service(Trigger, cfg.services.sim_calibration, self._on_calibration)

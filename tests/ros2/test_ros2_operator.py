@@ -26,8 +26,13 @@ from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory, MultiDOFJointTrajectory
 
 from cavs_tasks.behaviours import MoveTo, OperatorStep
+from cavs_tasks.drivers.base import Pose
 from cavs_tasks.drivers.ros2.config import load_config
-from cavs_tasks.drivers.ros2.operator_targets import PersonOperator, Ros2OperatorTargets
+from cavs_tasks.drivers.ros2.operator_targets import (
+    ANNOUNCEMENT_QOS,
+    PersonOperator,
+    Ros2OperatorTargets,
+)
 from cavs_tasks.drivers.ros2.qos import qos_profile
 from cavs_tasks.drivers.ros2.services import TriggerOperator
 from cavs_tasks.drivers.sim.hand_motion import PersonSettings
@@ -129,6 +134,35 @@ def test_with_no_simulated_person_the_auto_operator_refuses_to_start_naming_the_
             targets.wait_for_person(0.3)
 
 
+@pytest.mark.ros2
+@pytest.mark.usefixtures("_domain")
+def test_a_person_that_matches_late_still_gets_the_standing_motion() -> None:
+    # Announcements are latched: a person (or viewer) that joins after the step asked
+    # still sees what to do; a volatile subscriber would not.
+    config = load_config(None)
+    topic = config.topics.operator_target
+    with observer("cavs_test_client") as client, observer("cavs_test_person") as person:
+        targets = Ros2OperatorTargets(
+            client,
+            ManualClock(),
+            topic,
+            config.topics.operator_done,
+            config.base_frame,
+            config.arm.max_angular_speed_rad_s,
+            qos_profile("reliable"),
+            TriggerOperator(),
+            auto_confirm=False,
+        )
+        start = Pose((0.4, 0.0, 0.3), (1.0, 0.0, 0.0, 0.0))
+        targets.announce(start, [Pose((0.4, 0.05, 0.3), start.orientation)], 0.05)
+        late: list[MultiDOFJointTrajectory] = []
+        person.node.create_subscription(
+            MultiDOFJointTrajectory, topic, late.append, ANNOUNCEMENT_QOS
+        )
+        assert wait_for(lambda: bool(late), 10.0)
+        assert late[0].points[-1].transforms[0].translation.y == pytest.approx(0.05)
+
+
 # -- over DDS, against sim-node ----------------------------------------------------------
 
 
@@ -168,8 +202,15 @@ def test_the_routine_in_operator_mode_succeeds_over_ros2_moved_by_sim_nodes_pers
         wall0 = time.monotonic()
         runner, backend = ros2_runner(config_file=str(cfg), manual=True, operator_auto=True)
         try:
-            # the observer sees the client's announcements before the first is made
-            assert wait_for(lambda: peer.node.count_publishers(topics.operator_target) > 0, 10.0)
+            # The observer's subscriptions are matched (not just discovered) before the
+            # first announcement: in the full suite it once missed the first of 9.
+            assert wait_for(
+                lambda: (
+                    announced.subscription.get_publisher_count() > 0
+                    and done.subscription.get_publisher_count() > 0
+                ),
+                10.0,
+            )
             result = runner.run()
         finally:
             backend.close()

@@ -37,13 +37,19 @@ from cavs_tasks.drivers.ros2.conversions import (
     time_to_msg,
 )
 from cavs_tasks.drivers.ros2.node import RosSession
+from cavs_tasks.drivers.ros2.qos import qos_profile
 from cavs_tasks.drivers.ros2.services import TriggerOperator
 from cavs_tasks.errors import StaleDataError
 
-__all__ = ["TCP_JOINT", "PersonOperator", "Ros2OperatorTargets"]
+__all__ = ["ANNOUNCEMENT_QOS", "TCP_JOINT", "PersonOperator", "Ros2OperatorTargets"]
 
 #: The one "joint" name of an announced MultiDOFJointTrajectory: the tool centre point.
 TCP_JOINT = "tcp"
+
+#: The announcements' QoS: the motion that stands now is latched state (reliable,
+#: transient local, keep-last 1), so a person, viewer or recorder that matches late
+#: still gets it; a volatile subscriber is matched too, and gets the later ones.
+ANNOUNCEMENT_QOS = qos_profile("transient_local")
 
 #: Poll period of the wait for the simulated person's publisher, s (start-up only).
 _POLL_S = 0.01
@@ -59,7 +65,8 @@ class Ros2OperatorTargets:
         done_topic: Where the simulated person says it let go (``topics.operator_done``).
         base_frame: The frame of the announced poses.
         max_angular_speed: The arm's rotation rate limit, rad/s, to time the motion.
-        qos: The commands' QoS.
+        qos: The commands' QoS, for the person's done (the announcements are
+            :data:`ANNOUNCEMENT_QOS`).
         operator: Confirmed on the person's done (``auto_confirm``).
         auto_confirm: Subscribe to ``done_topic`` and confirm on it.
     """
@@ -87,7 +94,9 @@ class Ros2OperatorTargets:
         """Motions announced so far."""
         self.confirmations = 0
         """Confirmations the person's done gave (``auto_confirm``)."""
-        self._pub = session.node.create_publisher(MultiDOFJointTrajectory, target_topic, qos)
+        self._pub = session.node.create_publisher(
+            MultiDOFJointTrajectory, target_topic, ANNOUNCEMENT_QOS
+        )
         if auto_confirm:
             session.node.create_subscription(
                 Header, done_topic, session.guard(done_topic, self._on_done), qos
@@ -147,8 +156,10 @@ class Ros2OperatorTargets:
     def wait_for_person(self, timeout_s: float) -> None:
         """Wait until a simulated person listens to the announcements and publishes its done.
 
-        Both ends matched (``auto_confirm``): an announcement published before the
-        person's subscription is matched would be lost, and nothing would move.
+        Both ends matched (``auto_confirm``), so the run starts with a person there.
+        A subscription counts whoever it is (a viewer too): a person that matches
+        later still gets the standing motion, the announcements being latched
+        (:data:`ANNOUNCEMENT_QOS`).
 
         Raises:
             StaleDataError: Naming the done topic, if that does not happen within
