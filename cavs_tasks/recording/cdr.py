@@ -153,6 +153,14 @@ def pose_stamped(
     return b.bytes()
 
 
+def vector3_stamped(stamp_ns: int, frame_id: str, vector: Sequence[float]) -> bytes:
+    """``geometry_msgs/Vector3Stamped``."""
+    b = _Buffer()
+    b.header(stamp_ns, frame_id)
+    b.pack(_F64X3, 8, *vector)
+    return b.bytes()
+
+
 def wrench_stamped(
     stamp_ns: int,
     frame_id: str,

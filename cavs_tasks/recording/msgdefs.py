@@ -66,6 +66,16 @@ MSGDEFS: dict[str, str] = {
         "float64 z 0\n"
         "float64 w 1\n"
     ),
+    "geometry_msgs/Vector3Stamped": (
+        "std_msgs/Header header\n"
+        "Vector3 vector\n"
+        + _HEADER_DEPS
+        + "================================================================================\n"
+        "MSG: geometry_msgs/Vector3\n"
+        "float64 x\n"
+        "float64 y\n"
+        "float64 z\n"
+    ),
     "geometry_msgs/WrenchStamped": (
         "std_msgs/Header header\n"
         "Wrench wrench\n"

@@ -25,6 +25,7 @@ do not compress, and LZ4 costs a fraction of zstd's time on them.
 from __future__ import annotations
 
 import json
+import math
 import queue
 import threading
 from collections.abc import Callable, Mapping
@@ -58,6 +59,7 @@ QUEUE_DEPTH = 160
 TOPICS: dict[str, str] = {
     "image_raw": "/fingertip/{finger}/image_raw",
     "image_jpeg": "/fingertip/{finger}/image_raw/compressed",
+    "red_area": "/fingertip/{finger}/red_area",
     "r_img": "/fingertip/{finger}/r_img",
     "target_r_img": "/fingertip/{finger}/target_r_img",
     "friction_mode": "/fingertip/{finger}/friction_mode",
@@ -86,6 +88,7 @@ _JOINTS = tuple(f"{f.value}_finger" for f in FINGERS)
 _SCHEMAS = {
     "image_raw": "sensor_msgs/Image",
     "image_jpeg": "sensor_msgs/CompressedImage",
+    "red_area": "geometry_msgs/Vector3Stamped",
     "r_img": "std_msgs/Float64",
     "target_r_img": "std_msgs/Float64",
     "friction_mode": "std_msgs/String",
@@ -229,8 +232,10 @@ class RunRecording:
             frame = robot.cameras.latest(f)
             if frame is not None and frame.seq != self._seq[f]:
                 self._seq[f] = frame.seq
-                if writing and frame.image is not None:  # measured at the camera: no image
+                if writing and frame.image is not None:
                     self._put(self._image, f, frame.stamp, frame.image)
+                elif writing and frame.red_area_px is not None:  # measured at the camera
+                    self._put(self._red_area, f, frame.stamp, frame.red_area_px)
             state = self.friction.state(f)
             if state.stamp != self._stamp[f] and state.stamp == state.stamp:
                 self._stamp[f] = state.stamp
@@ -419,6 +424,17 @@ class RunRecording:
         *args: Any,
     ) -> None:
         self._write(key, finger, t, encode(*args))
+
+    def _red_area(self, f: Finger, t: float, area_px: float) -> None:
+        """The red area a camera measured, as its topic carries it: ``vector.y``, px.
+
+        The frame keeps only the area, so ``vector.x`` (the camera's r_img) and
+        ``vector.z`` (its SC reference) are NaN here; the loop's own r_img of
+        that area is on the r_img topic.
+        """
+        ns, frame_id = round(t * 1e9), f"{f.value}_fingertip_camera"
+        vector = (math.nan, float(area_px), math.nan)
+        self._write("red_area", f, t, cdr.vector3_stamped(ns, frame_id, vector))
 
     def _image(self, f: Finger, t: float, image: Any) -> None:
         ns, frame_id = round(t * 1e9), f"{f.value}_fingertip_camera"

@@ -53,6 +53,11 @@ def test_each_encoder_writes_the_bytes_of_mcap_ros2_support(frame_id: str) -> No
             cdr.pose_stamped(ns, frame_id, (1, 2, 3), (0.1, 0.2, 0.3, 0.9)),
         ),
         (
+            "geometry_msgs/Vector3Stamped",
+            {"header": h, "vector": {"x": 0.5, "y": 1234.0, "z": 2468.0}},
+            cdr.vector3_stamped(ns, frame_id, (0.5, 1234.0, 2468.0)),
+        ),
+        (
             "diagnostic_msgs/DiagnosticArray",
             {"header": h, "status": [
                 {"level": 1, "name": "n", "message": frame_id, "hardware_id": "X",

@@ -221,12 +221,17 @@ def test_the_loop_steps_on_red_areas_measured_by_sim_node_camera_side(tmp_path: 
     assert result.frames > 0.5 * sent
     peaks = {f: max(m.data for m in rec.all()) for f, rec in r_img.items()}
     assert all(0.9 < p < DEFAULT_OVERLOAD.hold_r_img for p in peaks.values()), peaks
-    # The recording holds what exists: r_img and the states, no frames.
+    # The recording holds what exists: the areas as they came, r_img and the states, no frames.
     assert runner.recorder is not None
     runner.recorder.write(run_dir, result.summary())
-    _, messages, _ = read_all(run_dir / "run.mcap")
+    schemas, messages, _ = read_all(run_dir / "run.mcap")
     assert not any("image" in t for t in messages), sorted(messages)
     assert len(messages["/fingertip/left/r_img"]) > 0.5 * 30.0 * result.sim_time_s
+    for f in FINGERS:
+        areas = messages[f"/fingertip/{f.value}/red_area"]
+        assert schemas[f"/fingertip/{f.value}/red_area"] == "geometry_msgs/Vector3Stamped"
+        assert len(areas) > 0.5 * 30.0 * result.sim_time_s
+        assert all(m.vector.y >= 0.0 and math.isnan(m.vector.x) for _, m in areas)
 
 
 def _running(root: py_trees.behaviour.Behaviour, name: str) -> bool:
