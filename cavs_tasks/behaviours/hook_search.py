@@ -178,7 +178,10 @@ class HookWithSearch(CavsBehaviour):
             count_check(1, 20),
         ),
         # 2 mm: a hook that hooks within 1.5 mm of the pin's axis (the band's
-        # tightest) and lands 1 mm to one side catches over 2.2 mm along it.
+        # tightest) and lands 1 mm to one side catches over 2.2 mm along it, if
+        # hook B moves as the tool does. On soft tubes it moved up to twice the
+        # offset outward (seeds 35 and 76 of the default band), so the closed
+        # tube routine steps 1.5 mm.
         search_step=(
             PortInformation(
                 float,
