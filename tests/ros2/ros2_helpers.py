@@ -299,13 +299,13 @@ def observer(name: str = "cavs_test_observer") -> Iterator[Any]:
         session.close()
 
 
-def record(session: Any, msg_type: Any, topic: str, depth: int = 200) -> Recorder:
-    """Record every message of ``topic`` (reliable, keep-last ``depth``)."""
+def record(session: Any, msg_type: Any, topic: str, depth: int = 200, qos: Any = None) -> Recorder:
+    """Record every message of ``topic`` (reliable, keep-last ``depth``; or ``qos``)."""
     from cavs_tasks.drivers.ros2.qos import qos_profile
 
     recorder = Recorder()
     recorder.subscription = session.node.create_subscription(
-        msg_type, topic, recorder, qos_profile("reliable", depth)
+        msg_type, topic, recorder, qos if qos is not None else qos_profile("reliable", depth)
     )
     return recorder
 

@@ -197,20 +197,18 @@ def test_the_routine_in_operator_mode_succeeds_over_ros2_moved_by_sim_nodes_pers
     ):
         commands = record(peer, JointTrajectory, topics.joint_trajectory)
         targets = record(peer, PoseStamped, topics.cartesian_target)
-        announced = record(peer, MultiDOFJointTrajectory, topics.operator_target)
+        # As a viewer subscribes: latched, so it gets the standing motion however late
+        # the client's writer matches it. A volatile reader missed one of the 9 twice in
+        # about 15 runs: what a writer sends before it has matched a reader never
+        # reaches a volatile one.
+        announced = record(
+            peer, MultiDOFJointTrajectory, topics.operator_target, qos=ANNOUNCEMENT_QOS
+        )
         done = record(peer, Header, topics.operator_done)
         wall0 = time.monotonic()
         runner, backend = ros2_runner(config_file=str(cfg), manual=True, operator_auto=True)
         try:
-            # The observer's subscriptions are matched (not just discovered) before the
-            # first announcement: in the full suite it once missed the first of 9.
-            assert wait_for(
-                lambda: (
-                    announced.subscription.get_publisher_count() > 0
-                    and done.subscription.get_publisher_count() > 0
-                ),
-                10.0,
-            )
+            assert wait_for(lambda: done.subscription.get_publisher_count() > 0, 10.0)
             result = runner.run()
         finally:
             backend.close()
@@ -228,11 +226,14 @@ def test_the_routine_in_operator_mode_succeeds_over_ros2_moved_by_sim_nodes_pers
     assert result.verdict.refused_commands == 0
     # The person moved the arm, the client never did.
     assert commands.all() == [] and targets.all() == []
+    # 9 motions announced, and 9 let-gos, each confirming the motion then standing.
+    assert backend.operator_targets.announced == len(runner.operator_steps) == 9
+    assert backend.operator_targets.confirmations == 9
     motions = [m for m in announced.all() if m.points]
-    assert len(motions) == len(runner.operator_steps) == 9
     assert [(h.stamp.sec, h.stamp.nanosec) for h in done.all()] == [
         (m.header.stamp.sec, m.header.stamp.nanosec) for m in motions
     ]
+    assert len(motions) == 9
     # Each step passed its gate where the same seeded person with its correction left
     # the arm on the planar simulator (the readout's 0.01 mm and 0.01 deg).
     for (d, a), (pd, pa) in zip(ends, planar_ends, strict=True):
