@@ -48,7 +48,7 @@ from cavs_tasks.model.mechanics import ForceCurve, friction_capacity
 from cavs_tasks.task.route import Circle, taut_route
 from cavs_tasks.task.scene import Scene, load_scene
 
-__all__ = ["HookMargin", "band_safe_squeeze", "feasibility_table", "hook_margin"]
+__all__ = ["HookMargin", "band_safe_squeeze", "feasibility_table", "hook_margin", "overload_corner"]
 
 #: Points of the SC-branch table the limit's deformation is read from: 0.25 um apart.
 SC_TABLE_SIZE = 2001
@@ -98,6 +98,20 @@ def band_safe_squeeze(band: WorldBand) -> float:
     error = max(0.0, *(q[f"calibration_error_{f}"].high for f in ("left", "right")))
     scale = max(1.0, *(q[f"cavs_force_{f}"].high for f in ("left", "right")))
     return safe_squeeze_r_img(error, scale)
+
+
+def overload_corner(band: WorldBand, draw: WorldDraw) -> WorldDraw:
+    """``draw`` with both CAVS at the corner :func:`band_safe_squeeze` guards against.
+
+    Each finger's calibration error and force factor at their highs; a reading
+    of the safe squeeze presses such a CAVS with the overload force. The other
+    quantities are ``draw``'s.
+    """
+    values = dict(draw.values)
+    for f in ("left", "right"):
+        for name in (f"calibration_error_{f}", f"cavs_force_{f}"):
+            values[name] = band.quantities[name].high
+    return WorldDraw(draw.seed, draw.band, values)
 
 
 def hook_margin(

@@ -140,7 +140,8 @@
        the band's corner (SC reference 3 % high, force x1.1) reaches the 2.0 N
        overload at a reading of 1.0639, and the loop settles onto a target from
        below (the largest force at that corner over whole runs of 12 drawn worlds:
-       1.95-1.99 N; at 1.07, 2.02 N, an overload). For
+       1.95-1.99 N; at 1.07, 2.00-2.04 N, overloads:
+       benchmarks/bench_overload_corner.py). For
        another band, put its safe squeeze here: `cavs-tasks band` prints it for a
        band file.
        The search steps 1.5 mm along the tube, not the leaf's 2 mm: on soft tubes

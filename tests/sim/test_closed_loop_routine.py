@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from cavs_tasks.band import load_band
-from cavs_tasks.band.band import WorldDraw
+from cavs_tasks.band.feasibility import overload_corner
 from cavs_tasks.drivers.sim import SimConfig
 from cavs_tasks.model import DEFAULT_OVERLOAD
 from cavs_tasks.runtime.runner import RunResult, RunSettings
@@ -85,18 +85,13 @@ def test_at_the_band_s_overload_corner_the_closed_routine_presses_below_the_limi
     The wrap and the hook hold at the band's safe squeeze, rounded down: a reading
     there presses this CAVS at the 2.0 N overload, so the run stays below it only
     if the loop settles onto the target from below. Seed 7's world otherwise (the
-    largest force of the 12 corner worlds tried, 1.989 N).
+    largest force of the 12 corner worlds of ``benchmarks/bench_overload_corner.py``).
     """
     band = load_band(None)
-    draw = band.draw(7)
-    corner = dict(draw.values)
-    for finger in ("left", "right"):
-        for name in (f"calibration_error_{finger}", f"cavs_force_{finger}"):
-            corner[name] = band.quantities[name].high
     runner, world = sim_runner(
         task="tube-routine-closed",
         seed=7,
-        draw=WorldDraw(draw.seed, draw.band, corner),
+        draw=overload_corner(band, band.draw(7)),
         settings=RunSettings(max_time_s=300.0),
     )
     world.trace = []
